@@ -1,0 +1,59 @@
+# nlctrl: two commands do everything, each sets itself up first.
+#   make lab   - open JupyterLab on the course notebooks
+#   make test  - lint, unit tests, and every notebook executed under nbval
+# Pick another interpreter with e.g. `make test PYTHON=python3.12`.
+
+PYTHON ?= python3
+VENV   ?= .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed-stamp
+NB     ?= notebooks
+PORT   ?= 8888
+# Notebook runs: two workers, one notebook per worker at a time.
+NBVAL_ARGS ?= -n 2 --dist loadfile
+
+.PHONY: lab test lint unit notebooks test-notebook venv clean help
+
+help:
+	@echo "make lab    open JupyterLab on notebooks/ (sets up .venv first)"
+	@echo "make test   ruff, unit tests, every notebook under nbval"
+	@echo "make test-notebook NB=notebooks/05_backstepping.ipynb   one notebook"
+
+venv: $(STAMP)
+
+$(STAMP): pyproject.toml
+	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info >= (3, 10) else 1)' 2>/dev/null || { \
+	  echo "nlctrl needs Python >= 3.10, but '$(PYTHON)' is $$($(PYTHON) --version 2>&1)."; \
+	  echo "Install a newer Python, or point make at one: make test PYTHON=python3.11"; exit 1; }
+	@if [ ! -x "$(BIN)/python" ]; then \
+	  $(PYTHON) -m venv "$(VENV)" || { \
+	    rm -rf "$(VENV)"; \
+	    echo "Could not create a virtual environment with '$(PYTHON) -m venv'."; \
+	    echo "On Debian/Ubuntu install it first: sudo apt-get install python3-venv"; exit 1; }; \
+	fi
+	"$(BIN)/python" -m pip install --quiet --upgrade pip
+	"$(BIN)/python" -m pip install --quiet -e ".[test]"
+	@touch "$(STAMP)"
+
+lab: $(STAMP)
+	@dir=notebooks; [ -d my-work ] && dir=my-work; \
+	echo "Opening JupyterLab on $$dir/ (Ctrl-C to stop)"; \
+	"$(BIN)/jupyter" lab --notebook-dir="$$dir" --port=$(PORT) $(LAB_ARGS)
+
+lint: $(STAMP)
+	"$(BIN)/ruff" check .
+	"$(BIN)/ruff" format --check .
+
+unit: $(STAMP)
+	"$(BIN)/pytest" -q tests
+
+notebooks: $(STAMP)
+	"$(BIN)/pytest" -q --nbval-lax --nbval-current-env $(NBVAL_ARGS) notebooks
+
+test-notebook: $(STAMP)
+	"$(BIN)/pytest" -q --nbval-lax --nbval-current-env $(NB)
+
+test: lint unit notebooks
+
+clean:
+	rm -rf "$(VENV)" build .pytest_cache .ruff_cache

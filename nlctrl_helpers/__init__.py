@@ -1,0 +1,52 @@
+"""Helpers for the nlctrl nonlinear-control course notebooks.
+
+The package is imported by every notebook, so it stays light: submodules load on
+first attribute access (``nlctrl_helpers.simulate`` imports
+:mod:`nlctrl_helpers.simulate` then), and python-control is only imported by the
+functions that need it.
+
+Examples
+--------
+>>> import nlctrl_helpers as nh
+>>> nh.__version__
+'0.1.0'
+"""
+
+from __future__ import annotations
+
+import importlib
+
+__version__ = "0.1.0"
+
+# name -> (module, attribute); modules are imported lazily on first access.
+_PUBLIC = {
+    "Parameter": ("systems", "Parameter"),
+    "SymbolicSystem": ("systems", "SymbolicSystem"),
+    "Trajectory": ("simulate", "Trajectory"),
+    "simulate": ("simulate", "simulate"),
+    "simulate_batch": ("simulate", "simulate_batch"),
+    "simulate_sampled": ("simulate", "simulate_sampled"),
+    "iterate_map": ("simulate", "iterate_map"),
+}
+
+
+def __getattr__(name: str):
+    """Import public names and submodules on first use."""
+    if name in _PUBLIC:
+        module_name, attr = _PUBLIC[name]
+        value = getattr(importlib.import_module(f"{__name__}.{module_name}"), attr)
+    elif not name.startswith("_"):
+        try:
+            value = importlib.import_module(f"{__name__}.{name}")
+        except ModuleNotFoundError as exc:
+            if exc.name != f"{__name__}.{name}":
+                raise
+            raise AttributeError(f"module {__name__!r} has no attribute {name!r}") from None
+    else:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_PUBLIC))

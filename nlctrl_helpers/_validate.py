@@ -1,0 +1,136 @@
+"""Input validation shared by the public functions.
+
+Every check raises :class:`ValueError` whose message names the parameter and
+the allowed range, so a student sees at once what to change.
+"""
+
+from __future__ import annotations
+
+import numbers
+
+import numpy as np
+
+
+def finite_array(value, name: str, *, ndim=None, shape=None, dtype=float) -> np.ndarray:
+    """Return ``value`` as a finite float array, or raise a clear ``ValueError``.
+
+    Parameters
+    ----------
+    value : array_like
+        The value to check.
+    name : str
+        Parameter name used in the error message.
+    ndim : int or tuple of int, optional
+        Allowed number(s) of dimensions.
+    shape : tuple, optional
+        Required shape; ``None`` entries match any length.
+    dtype : numpy dtype, optional
+        Target dtype (float by default).
+
+    Returns
+    -------
+    numpy.ndarray
+        The converted array.
+
+    Examples
+    --------
+    >>> finite_array([1, 2], "x0", shape=(2,))
+    array([1., 2.])
+    """
+    try:
+        arr = np.asarray(value, dtype=dtype)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be numeric, got {value!r}") from None
+    if ndim is not None:
+        allowed = (ndim,) if isinstance(ndim, int) else tuple(ndim)
+        if arr.ndim not in allowed:
+            raise ValueError(
+                f"{name} must have {' or '.join(map(str, allowed))} dimension(s), "
+                f"got shape {arr.shape}"
+            )
+    if shape is not None:
+        ok = arr.ndim == len(shape) and all(
+            want is None or want == got for want, got in zip(shape, arr.shape, strict=True)
+        )
+        if not ok:
+            want = "(" + ", ".join("any" if s is None else str(s) for s in shape) + ")"
+            raise ValueError(f"{name} must have shape {want}, got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite (no NaN or inf), got {value!r}")
+    return arr
+
+
+def finite_scalar(value, name: str, *, low=None, high=None, low_open=False, high_open=False):
+    """Return ``value`` as a finite float within an optional range.
+
+    Parameters
+    ----------
+    value : float
+        The value to check.
+    name : str
+        Parameter name used in the error message.
+    low, high : float, optional
+        Bounds of the allowed range.
+    low_open, high_open : bool, optional
+        Whether the bounds are excluded.
+
+    Returns
+    -------
+    float
+        The value as a Python float.
+
+    Examples
+    --------
+    >>> finite_scalar(0.5, "gamma", low=0, low_open=True)
+    0.5
+    """
+    if isinstance(value, bool) or not isinstance(value, numbers.Real | np.ndarray):
+        try:
+            value = float(value)
+        except (TypeError, ValueError):
+            raise ValueError(f"{name} must be a real number, got {value!r}") from None
+    arr = np.asarray(value, dtype=float)
+    if arr.shape != ():
+        raise ValueError(f"{name} must be a scalar, got shape {arr.shape}")
+    x = float(arr)
+    rng = _range_text(low, high, low_open, high_open)
+    if not np.isfinite(x):
+        raise ValueError(f"{name} must be finite, got {x}; allowed range {rng}")
+    if low is not None and (x < low or (low_open and x == low)):
+        raise ValueError(f"{name} must be in {rng}, got {x:g}")
+    if high is not None and (x > high or (high_open and x == high)):
+        raise ValueError(f"{name} must be in {rng}, got {x:g}")
+    return x
+
+
+def positive(value, name: str) -> float:
+    """Return ``value`` if it is a finite number > 0, else raise ``ValueError``.
+
+    Examples
+    --------
+    >>> positive(2, "gamma")
+    2.0
+    """
+    return finite_scalar(value, name, low=0.0, low_open=True)
+
+
+def square_matrix(value, name: str) -> np.ndarray:
+    """Return ``value`` as a finite square 2-D float array.
+
+    Examples
+    --------
+    >>> square_matrix([[1, 0], [0, 1]], "A").shape
+    (2, 2)
+    """
+    arr = finite_array(value, name, ndim=2)
+    if arr.shape[0] != arr.shape[1]:
+        raise ValueError(f"{name} must be a square matrix, got shape {arr.shape}")
+    return arr
+
+
+def _range_text(low, high, low_open, high_open) -> str:
+    left = "(" if (low is None or low_open) else "["
+    right = ")" if (high is None or high_open) else "]"
+    lo = "-inf" if low is None else f"{low:g}"
+    hi = "inf" if high is None else f"{high:g}"
+    return f"{left}{lo}, {hi}{right}"
