@@ -22,11 +22,11 @@ __version__ = "0.1.0"
 _PUBLIC = {
     "Parameter": ("systems", "Parameter"),
     "SymbolicSystem": ("systems", "SymbolicSystem"),
-    "Trajectory": ("simulate", "Trajectory"),
-    "simulate": ("simulate", "simulate"),
-    "simulate_batch": ("simulate", "simulate_batch"),
-    "simulate_sampled": ("simulate", "simulate_sampled"),
-    "iterate_map": ("simulate", "iterate_map"),
+    "Trajectory": ("simulation", "Trajectory"),
+    "simulate": ("simulation", "simulate"),
+    "simulate_batch": ("simulation", "simulate_batch"),
+    "simulate_sampled": ("simulation", "simulate_sampled"),
+    "iterate_map": ("simulation", "iterate_map"),
 }
 
 

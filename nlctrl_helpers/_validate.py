@@ -53,7 +53,8 @@ def finite_array(value, name: str, *, ndim=None, shape=None, dtype=float) -> np.
             want is None or want == got for want, got in zip(shape, arr.shape, strict=True)
         )
         if not ok:
-            want = "(" + ", ".join("any" if s is None else str(s) for s in shape) + ")"
+            parts = ["any" if s is None else str(s) for s in shape]
+            want = f"({parts[0]},)" if len(parts) == 1 else "(" + ", ".join(parts) + ")"
             raise ValueError(f"{name} must have shape {want}, got {arr.shape}")
     if not np.all(np.isfinite(arr)):
         raise ValueError(f"{name} must be finite (no NaN or inf), got {value!r}")
