@@ -70,7 +70,10 @@ def _state(artist):
     if isinstance(artist, AxesImage):
         return _copy(artist.get_array())
     if isinstance(artist, Quiver):
-        return _copy(artist.U), _copy(artist.V)
+        mask = artist.Umask
+        return np.ma.array(artist.U, mask=mask, copy=True), np.ma.array(
+            artist.V, mask=mask, copy=True
+        )
     if isinstance(artist, LineCollection):
         return [_copy(s) for s in artist.get_segments()]
     if isinstance(artist, PolyCollection):

@@ -325,7 +325,7 @@ class PhasePortrait:
                 line.set_data(trajs[i][0], trajs[i][1])
                 line.set_color(ESCAPED_COLOR if escaped[i] else TRAJECTORY_COLOR)
             else:
-                line.set_data([], [])
+                line.set_data(np.empty(0), np.empty(0))
         if self.starts is not None:
             first = np.array([tr[:, 0] for tr in trajs]).reshape(-1, 2).T
             self.starts.set_data(first[0], first[1])
@@ -360,7 +360,7 @@ def _escaped_flags(trajs, escaped) -> np.ndarray:
     flags = np.asarray(escaped, dtype=bool).reshape(-1)
     if flags.size != len(trajs):
         raise ValueError(
-            f"escaped must have {len(trajs)} entries (one per trajectory), got {flags.size}"
+            f"escaped must have one entry per trajectory ({len(trajs)}), got {flags.size}"
         )
     return flags
 
