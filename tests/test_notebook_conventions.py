@@ -1,0 +1,63 @@
+"""Every notebook is committed clean: no outputs, python3 kernel, portable paths."""
+
+import json
+import pathlib
+import re
+
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+NOTEBOOKS = sorted((ROOT / "notebooks").rglob("*.ipynb"))
+NOTEBOOKS = [p for p in NOTEBOOKS if ".ipynb_checkpoints" not in p.parts]
+IDS = [str(p.relative_to(ROOT)) for p in NOTEBOOKS]
+ABSOLUTE_PATH = re.compile(r"(?<![\w.])(/home/|/Users/|/work/|/tmp/|/root/|[A-Za-z]:\\\\)")
+
+
+def load(path):
+    return json.loads(path.read_text(encoding="utf-8"))
+
+
+def test_there_are_notebooks():
+    assert any(p.name == "00_start_here.ipynb" for p in NOTEBOOKS)
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
+def test_kernelspec_is_python3(path):
+    assert load(path)["metadata"].get("kernelspec", {}).get("name") == "python3"
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
+def test_no_outputs_or_execution_counts(path):
+    for i, cell in enumerate(load(path)["cells"]):
+        if cell["cell_type"] == "code":
+            assert cell.get("outputs") == [], f"cell {i} has stored outputs"
+            assert cell.get("execution_count") is None, f"cell {i} has an execution count"
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
+def test_no_widget_state_or_stray_metadata(path):
+    nb = load(path)
+    assert "widgets" not in nb["metadata"]
+    for i, cell in enumerate(nb["cells"]):
+        meta = cell.get("metadata", {})
+        assert "widgets" not in meta and "execution" not in meta, f"cell {i} metadata: {meta}"
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
+def test_no_absolute_paths(path):
+    for i, cell in enumerate(load(path)["cells"]):
+        src = "".join(cell["source"])
+        assert not ABSOLUTE_PATH.search(src), f"cell {i} has an absolute path"
+
+
+COURSE = [p for p in NOTEBOOKS if p.parent.name == "notebooks"]
+NOTES_SECTION = re.compile(r"[Nn]otes?,? (section|sections|§)")
+
+
+@pytest.mark.parametrize("path", COURSE, ids=[p.name for p in COURSE])
+def test_course_notebook_opens_with_a_title_and_names_its_notes_section(path):
+    cells = load(path)["cells"]
+    first = "".join(cells[0]["source"])
+    assert cells[0]["cell_type"] == "markdown" and first.startswith("# ")
+    if path.name != "00_start_here.ipynb":
+        assert NOTES_SECTION.search(first), "the first cell must name the notes section"
