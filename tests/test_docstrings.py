@@ -45,10 +45,6 @@ def test_public_api_has_docstrings_with_examples(module_name):
         doc = inspect.getdoc(obj) or ""
         if not doc:
             problems.append(f"{name}: no docstring")
-        elif (
-            "Examples\n--------" not in doc
-            and not inspect.isclass(obj)
-            or (inspect.isclass(obj) and "Examples\n--------" not in doc)
-        ):
+        elif "Examples\n--------" not in doc:
             problems.append(f"{name}: no Examples section")
     assert not problems, f"{module_name}: " + "; ".join(problems)
