@@ -25,6 +25,8 @@ def flatten_artists(obj) -> list[Artist]:
     """Collect the artists in ``obj`` (artist, list, tuple, dict or dataclass).
 
     Axes and figures are skipped: they are containers, not updatable artists.
+    An object with a ``dynamic_artists`` attribute (e.g. a
+    :class:`~nlctrl_helpers.plots.PhasePortrait`) contributes only those.
 
     Examples
     --------
@@ -44,7 +46,9 @@ def _collect(obj, found, seen) -> None:
     seen.add(id(obj))
     if isinstance(obj, Axes | Figure | SubFigure):
         return
-    if isinstance(obj, Artist):
+    if hasattr(obj, "dynamic_artists"):  # e.g. PhasePortrait: only what changes
+        _collect(list(obj.dynamic_artists), found, seen)
+    elif isinstance(obj, Artist):
         found.append(obj)
     elif isinstance(obj, dict):
         for value in obj.values():

@@ -1,0 +1,233 @@
+"""Fast in-place redraw of a figure inside a widget: blitting and two displays.
+
+A full Agg redraw of a two-axes figure costs tens of milliseconds, mostly for
+tick labels. The changing artists are therefore marked *animated*: a full draw
+renders only the static parts, whose pixels are cached (``copy_from_bbox``) in
+a ``draw_event`` handler; an update then restores that background and draws
+just the changed artists (``draw_artist``), well under a millisecond.
+
+The result reaches the browser through one of two displays:
+
+``IpymplDisplay``
+    ipympl's :class:`~ipympl.backend_nbagg.Canvas` widget for a standalone
+    figure (no pyplot, so nothing piles up in pyplot's figure list).
+    ``canvas.blit()`` makes the canvas send a *diff* frame (only the changed
+    pixels, a small PNG) once the front end is connected; a full draw sends a
+    frame by itself.
+``ImageDisplay``
+    An :class:`ipywidgets.Image` whose PNG bytes are replaced; works wherever
+    ipywidgets render (Colab, static export) but sends the whole image.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import io
+import sys
+import warnings
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+BACKENDS = ("auto", "ipympl", "image")
+
+
+def ipympl_available() -> bool:
+    """Whether ipympl can be used (installed, and not in Colab, which lacks its front end).
+
+    Examples
+    --------
+    >>> isinstance(ipympl_available(), bool)
+    True
+    """
+    if "google.colab" in sys.modules:
+        return False
+    return importlib.util.find_spec("ipympl") is not None
+
+
+def resolve_backend(backend: str) -> str:
+    """Turn ``"auto"`` into ``"ipympl"`` or ``"image"``; check the name.
+
+    Examples
+    --------
+    >>> resolve_backend("image")
+    'image'
+    """
+    if backend not in BACKENDS:
+        raise ValueError(
+            f"backend must be one of {', '.join(map(repr, BACKENDS))}, got {backend!r}"
+        )
+    if backend == "auto":
+        return "ipympl" if ipympl_available() else "image"
+    if backend == "ipympl" and importlib.util.find_spec("ipympl") is None:
+        raise ValueError("backend='ipympl' needs the ipympl package; use 'image' or 'auto'")
+    return backend
+
+
+def png_bytes(canvas, compress_level: int = 1) -> bytes:
+    r"""Encode the canvas's current pixels as PNG, without redrawing.
+
+    Examples
+    --------
+    >>> from matplotlib.figure import Figure
+    >>> canvas = FigureCanvasAgg(Figure(figsize=(1, 1))); canvas.draw()
+    >>> png_bytes(canvas)[:4]
+    b'\x89PNG'
+    """
+    from PIL import Image
+
+    pixels = np.asarray(canvas.get_renderer().buffer_rgba())
+    with io.BytesIO() as out:
+        Image.fromarray(pixels).save(out, format="png", compress_level=compress_level)
+        return out.getvalue()
+
+
+class Blitter:
+    """Redraw ``artists`` of ``fig`` over a cached background.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        Figure whose canvas is Agg based (Agg, WebAgg, ipympl).
+    artists : list of Artist
+        The artists that change; they are set animated.
+
+    Examples
+    --------
+    >>> from matplotlib.figure import Figure
+    >>> fig = Figure(); _ = FigureCanvasAgg(fig)
+    >>> (line,) = fig.add_subplot().plot([0, 1], [0, 1])
+    >>> b = Blitter(fig, [line]); b.full(); line.set_ydata([1, 0]); b.blit()
+    >>> b.full_draws, b.blits
+    (1, 1)
+    """
+
+    def __init__(self, fig: Figure, artists):
+        self.fig = fig
+        self.artists = list(artists)
+        for artist in self.artists:
+            artist.set_animated(True)
+        self._background = None
+        self.full_draws = 0
+        self.blits = 0
+        self._cid = fig.canvas.mpl_connect("draw_event", self._on_draw)
+
+    def _on_draw(self, event) -> None:
+        canvas = self.fig.canvas
+        if event is not None and event.canvas is not canvas or canvas.is_saving():
+            return
+        self._background = canvas.copy_from_bbox(self.fig.bbox)
+        self._draw_artists()
+
+    def _draw_artists(self) -> None:
+        for artist in self.artists:
+            self.fig.draw_artist(artist)
+
+    def full(self) -> None:
+        """Redraw everything (new background), e.g. after axis limits changed."""
+        self.full_draws += 1
+        self.fig.canvas.draw()
+
+    def blit(self) -> None:
+        """Restore the background and draw the changed artists over it."""
+        if self._background is None:
+            self.full()
+            return
+        self.blits += 1
+        self.fig.canvas.restore_region(self._background)
+        self._draw_artists()
+
+    def disconnect(self) -> None:
+        """Stop listening to draws."""
+        self.fig.canvas.mpl_disconnect(self._cid)
+
+
+class ImageDisplay:
+    r"""Show a figure as an :class:`ipywidgets.Image` whose PNG is replaced.
+
+    Examples
+    --------
+    >>> from matplotlib.figure import Figure
+    >>> d = ImageDisplay(Figure(figsize=(2, 1))); d.fig.canvas.draw(); d.present(full=True)
+    >>> bytes(d.widget.value[:4]), d.frames
+    (b'\x89PNG', 1)
+    """
+
+    name = "image"
+
+    def __init__(self, fig: Figure):
+        import ipywidgets as widgets
+
+        self.fig = fig
+        FigureCanvasAgg(fig)
+        width = int(round(fig.get_figwidth() * fig.dpi))
+        self.widget = widgets.Image(format="png", layout=widgets.Layout(width=f"{width}px"))
+        self.frames = 0
+
+    def present(self, full: bool) -> None:
+        """Send the current pixels (after a blit or a full draw)."""
+        self.widget.value = png_bytes(self.fig.canvas)
+        self.frames += 1
+
+    def close(self) -> None:
+        """Close the widget."""
+        self.widget.close()
+
+
+class IpymplDisplay:
+    """Show a figure in ipympl's canvas widget, sending diff frames on blit.
+
+    Examples
+    --------
+    >>> from matplotlib.figure import Figure
+    >>> d = IpymplDisplay(Figure(figsize=(2, 1)))
+    >>> d.widget is d.fig.canvas
+    True
+    """
+
+    name = "ipympl"
+    _count = 0
+
+    def __init__(self, fig: Figure):
+        from ipympl.backend_nbagg import Canvas, FigureManager
+
+        self.fig = fig
+        canvas = Canvas(fig)
+        IpymplDisplay._count += 1
+        # A manager is needed for frames to be sent; it is not registered with pyplot.
+        # ipympl's Toolbar (created by the manager) trips a traitlets deprecation
+        # warning about its own multiple inheritance; it is harmless.
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", "Passing unrecognized arguments", DeprecationWarning)
+            self.manager = FigureManager(canvas, -IpymplDisplay._count)
+        canvas.header_visible = False
+        canvas.footer_visible = False
+        canvas.toolbar_position = "right"
+        self.widget = canvas
+        self.frames = 0
+
+    def present(self, full: bool) -> None:
+        """Send a frame; a full draw already sent one by itself."""
+        if not full:
+            self.widget.blit(self.fig.bbox)
+        self.frames += 1
+
+    def close(self) -> None:
+        """Close the canvas and toolbar widgets."""
+        toolbar = getattr(self.manager, "toolbar", None)
+        if toolbar is not None:
+            toolbar.close()
+        self.widget.close()
+
+
+def make_display(fig: Figure, backend: str):
+    """Create the display for a resolved backend name.
+
+    Examples
+    --------
+    >>> from matplotlib.figure import Figure
+    >>> make_display(Figure(), "image").name
+    'image'
+    """
+    return IpymplDisplay(fig) if resolve_backend(backend) == "ipympl" else ImageDisplay(fig)
