@@ -110,7 +110,8 @@ class CheckResult:
 
     ``bool(result)`` is ``result.passed``. In a notebook the result shows as a
     green (correct), red (not yet) or blue (not answered) box; the status is
-    also written out in words, so it does not rely on colour.
+    also written out in words, so it does not rely on colour. Text-only
+    frontends show ``str(result)``; ``repr`` is the plain dataclass form.
 
     Parameters
     ----------
@@ -150,6 +151,9 @@ class CheckResult:
     def __str__(self) -> str:
         text = f"{_STYLES[self._status][0]} {self.message}"
         return f"{text}\nHint: {self.hint}" if self.hint else text
+
+    def _repr_pretty_(self, printer, cycle) -> None:
+        printer.text(str(self))  # text-only frontends (IPython terminal) show str(result)
 
     def _repr_html_(self) -> str:
         symbol, label, border, background, colour = _STYLES[self._status]
