@@ -12,12 +12,13 @@ PORT   ?= 8888
 # Notebook runs: two workers, one notebook per worker at a time.
 NBVAL_ARGS ?= -n 2 --dist loadfile
 
-.PHONY: lab test lint unit notebooks test-notebook venv clean help
+.PHONY: lab test lint unit notebooks test-notebook my-copy venv clean help
 
 help:
 	@echo "make lab    open JupyterLab on notebooks/ (sets up .venv first)"
 	@echo "make test   ruff, unit tests, every notebook under nbval"
 	@echo "make test-notebook NB=notebooks/05_backstepping.ipynb   one notebook"
+	@echo "make my-copy  copy the notebooks into my-work/ (never overwritten by updates)"
 
 venv: $(STAMP)
 
@@ -40,12 +41,15 @@ lab: $(STAMP)
 	echo "Opening JupyterLab on $$dir/ (Ctrl-C to stop)"; \
 	"$(BIN)/jupyter" lab --notebook-dir="$$dir" --port=$(PORT) $(LAB_ARGS)
 
+my-copy: $(STAMP)
+	"$(BIN)/python" -m nlctrl_helpers my-copy --course notebooks --dest my-work
+
 lint: $(STAMP)
 	"$(BIN)/ruff" check .
 	"$(BIN)/ruff" format --check .
 
 unit: $(STAMP)
-	"$(BIN)/pytest" -q tests
+	"$(BIN)/pytest" -q tests --doctest-modules nlctrl_helpers
 
 notebooks: $(STAMP)
 	"$(BIN)/pytest" -q --nbval-lax --nbval-current-env $(NBVAL_ARGS) notebooks
