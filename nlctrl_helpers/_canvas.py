@@ -13,7 +13,8 @@ The result reaches the browser through one of two displays:
     figure (no pyplot, so nothing piles up in pyplot's figure list).
     ``canvas.blit()`` makes the canvas send a *diff* frame (only the changed
     pixels, a small PNG) once the front end is connected; a full draw sends a
-    frame by itself.
+    frame by itself. The frames are encoded with zlib level 1 instead of 6,
+    about twice as fast (the PNG is ~1.5x larger, still tens of kB).
 ``ImageDisplay``
     An :class:`ipywidgets.Image` whose PNG bytes are replaced; works wherever
     ipywidgets render (Colab, static export) but sends the whole image.
@@ -21,6 +22,7 @@ The result reaches the browser through one of two displays:
 
 from __future__ import annotations
 
+import functools
 import importlib.util
 import io
 import sys
@@ -75,11 +77,14 @@ def png_bytes(canvas, compress_level: int = 1) -> bytes:
     >>> png_bytes(canvas)[:4]
     b'\x89PNG'
     """
+    return _encode_png(np.asarray(canvas.get_renderer().buffer_rgba()), compress_level)
+
+
+def _encode_png(rgba: np.ndarray, compress_level: int = 1) -> bytes:
     from PIL import Image
 
-    pixels = np.asarray(canvas.get_renderer().buffer_rgba())
     with io.BytesIO() as out:
-        Image.fromarray(pixels).save(out, format="png", compress_level=compress_level)
+        Image.fromarray(rgba).save(out, format="png", compress_level=compress_level)
         return out.getvalue()
 
 
@@ -109,6 +114,7 @@ class Blitter:
         for artist in self.artists:
             artist.set_animated(True)
         self._background = None
+        self._background_size = None
         self.full_draws = 0
         self.blits = 0
         self._cid = fig.canvas.mpl_connect("draw_event", self._on_draw)
@@ -118,7 +124,11 @@ class Blitter:
         if event is not None and event.canvas is not canvas or canvas.is_saving():
             return
         self._background = canvas.copy_from_bbox(self.fig.bbox)
+        self._background_size = self._size()
         self._draw_artists()
+
+    def _size(self):
+        return tuple(self.fig.bbox.size) + (self.fig.dpi,)
 
     def _draw_artists(self) -> None:
         for artist in self.artists:
@@ -131,8 +141,8 @@ class Blitter:
 
     def blit(self) -> None:
         """Restore the background and draw the changed artists over it."""
-        if self._background is None:
-            self.full()
+        if self._background is None or self._background_size != self._size():
+            self.full()  # nothing cached yet, or the canvas was resized / its dpi changed
             return
         self.blits += 1
         self.fig.canvas.restore_region(self._background)
@@ -175,6 +185,46 @@ class ImageDisplay:
         self.widget.close()
 
 
+@functools.cache
+def _fast_diff_canvas():
+    """Return a subclass of ipympl's Canvas that encodes frames with zlib level 1."""
+    from ipympl.backend_nbagg import Canvas
+
+    class FastDiffCanvas(Canvas):
+        """The ipympl canvas widget; frames are encoded faster, the protocol is unchanged.
+
+        As in matplotlib's WebAgg ``get_diff_image``: a full frame when forced,
+        resized or transparent, else only the changed pixels (the rest
+        transparent, composited over the previous frame by the browser).
+        """
+
+        _NEEDS = ("_png_is_old", "_force_full", "_last_buff", "set_image_mode", "get_renderer")
+
+        def get_diff_image(self):
+            if not all(hasattr(self, name) for name in self._NEEDS):
+                return super().get_diff_image()
+            if not self._png_is_old:
+                return None
+            pixels = np.asarray(self.get_renderer().buffer_rgba())
+            buff = pixels.view(np.uint32).squeeze(2)
+            if (
+                self._force_full
+                or buff.shape != self._last_buff.shape
+                or (pixels[..., 3] != 255).any()
+            ):
+                self.set_image_mode("full")
+                output = buff
+            else:
+                self.set_image_mode("diff")
+                output = np.where(buff != self._last_buff, buff, 0)
+            self._last_buff = buff.copy()
+            self._force_full = False
+            self._png_is_old = False
+            return _encode_png(output.view(np.uint8).reshape((*output.shape, 4)))
+
+    return FastDiffCanvas
+
+
 class IpymplDisplay:
     """Show a figure in ipympl's canvas widget, sending diff frames on blit.
 
@@ -190,10 +240,10 @@ class IpymplDisplay:
     _count = 0
 
     def __init__(self, fig: Figure):
-        from ipympl.backend_nbagg import Canvas, FigureManager
+        from ipympl.backend_nbagg import FigureManager
 
         self.fig = fig
-        canvas = Canvas(fig)
+        canvas = _fast_diff_canvas()(fig)
         IpymplDisplay._count += 1
         # A manager is needed for frames to be sent; it is not registered with pyplot.
         # ipympl's Toolbar (created by the manager) trips a traitlets deprecation

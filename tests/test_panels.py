@@ -269,6 +269,17 @@ def test_blit_while_data_stay_inside_full_redraw_when_they_leave():
     assert panel.fig.axes[0].get_ylim()[1] >= 2.0
 
 
+def test_resized_figure_gets_a_full_redraw_not_a_stale_background():
+    panel = sine_panel()
+    panel.set(w=5.0)
+    full = panel.full_draws
+    panel.fig.set_dpi(2 * panel.fig.dpi)  # what a HiDPI browser asks ipympl to do
+    panel.set(w=4.0)
+    assert panel.full_draws == full + 1
+    width, height = panel.fig.canvas.get_width_height(physical=True)
+    assert pixels(panel.png()).shape[:2] == (height, width)
+
+
 def test_image_fallback_sends_changed_png():
     panel = sine_panel()
     first = bytes(panel.widget.children[-2].value)
@@ -301,6 +312,14 @@ def test_ipympl_canvas_gets_diff_frames():
     frame = pixels(sent[0])
     assert frame.shape[:2] == canvas.get_renderer().buffer_rgba().shape[:2]
     assert (frame[..., 3] == 0).mean() > 0.5  # unchanged pixels are left out
+    shown = np.asarray(canvas.get_renderer().buffer_rgba())
+    changed = frame[..., 3] > 0
+    np.testing.assert_array_equal(frame[changed], shown[changed])
+
+    canvas._force_full = True  # e.g. the browser asked for a refresh
+    panel.set(w=5.0)
+    assert canvas._current_image_mode == "full"
+    np.testing.assert_array_equal(pixels(sent[-1]), np.asarray(canvas.get_renderer().buffer_rgba()))
 
 
 def test_repr_mimebundle_has_widget_and_png():

@@ -1,0 +1,187 @@
+"""Time a live panel update: simulate, draw (blit / full), PNG encode, end to end.
+
+Run:  .venv/bin/python benchmarks/bench_panel.py [--repeat N]
+
+The figure is the typical course panel: two axes (time response of a 2-state
+system, and its phase plane), a simulation over 5 s, 501 output points. Only the
+kernel side is timed; the browser's decoding and painting are not included.
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import time
+
+import matplotlib
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from scipy.integrate import solve_ivp
+
+from nlctrl_helpers._canvas import Blitter, png_bytes
+from nlctrl_helpers.panels import Panel
+from nlctrl_helpers.plots import plot_time_response
+
+TARGET_MS = 25.0
+T = np.linspace(0.0, 5.0, 501)
+X0 = [1.0, 0.0]
+PARAMS = {"k": (1.0, 0.2, 4.0, 0.05), "d": (0.5, 0.1, 2.0, 0.05)}
+
+
+def scipy_simulator():
+    def simulate(k, d):
+        sol = solve_ivp(
+            lambda _, x: [x[1], -k * np.sin(x[0]) - d * x[1]],
+            (0.0, 5.0), X0, t_eval=T, rtol=1e-6, atol=1e-9,
+        )  # fmt: skip
+        return sol.y
+
+    return "scipy solve_ivp RK45 rtol=1e-6", simulate
+
+
+def nlctrl_simulator():
+    """The course's own simulate() on a symbolic pendulum, if that module is there."""
+    try:
+        import sympy as sp
+
+        from nlctrl_helpers.simulation import simulate
+        from nlctrl_helpers.systems import Parameter, SymbolicSystem
+    except ImportError:
+        return None
+    q, w = sp.symbols("q w")
+    k = Parameter("k", 1.0, 0.2, 4.0)
+    d = Parameter("d", 0.5, 0.1, 2.0)
+    system = SymbolicSystem([q, w], [w, -k.symbol * sp.sin(q) - d.symbol * w], params=[k, d])
+
+    def run(k, d):
+        traj = simulate(system, X0, T, params={"k": k, "d": d})
+        if traj.status != "ok":
+            raise RuntimeError(traj.message)
+        return traj.x
+
+    return "nlctrl simulate() DOP853 rtol=1e-8", run
+
+
+def stats(samples_s) -> tuple[float, float]:
+    ms = 1e3 * np.asarray(samples_s)
+    return float(np.median(ms)), float(np.percentile(ms, 90))
+
+
+def timed(func, repeat) -> list[float]:
+    out = []
+    for i in range(repeat):
+        start = time.perf_counter()
+        func(i)
+        out.append(time.perf_counter() - start)
+    return out
+
+
+def setup_two_axes(simulate):
+    def setup(fig):
+        ax1, ax2 = fig.subplots(1, 2)
+        x = simulate(1.0, 0.5)
+        _, _, lines = plot_time_response(ax1, T, x, ["angle", "rate"], ["rad", "rad/s"])
+        (phase,) = ax2.plot(x[0], x[1])
+        ax2.set_xlabel("angle [rad]")
+        ax2.set_ylabel("rate [rad/s]")
+        ax1.set_ylim(-3, 3)  # fixed limits: every update can be blitted
+        ax2.set_xlim(-1.5, 1.5)
+        ax2.set_ylim(-3, 3)
+        return [*lines, phase]
+
+    def update(values, artists):
+        x = simulate(values["k"], values["d"])
+        artists[0].set_ydata(x[0])
+        artists[1].set_ydata(x[1])
+        artists[2].set_data(x[0], x[1])
+
+    return setup, update
+
+
+def sweep(i):
+    return {"k": 0.5 + 3.0 * ((i * 0.37) % 1.0), "d": 0.2 + 1.5 * ((i * 0.61) % 1.0)}
+
+
+def main(repeat: int) -> None:
+    sims = [s for s in (nlctrl_simulator(), scipy_simulator()) if s is not None]
+    rows = []
+
+    for name, sim in sims:
+        rows.append(
+            (f"simulate: {name}", *stats(timed(lambda i, sim=sim: sim(**sweep(i)), repeat)))
+        )
+    sim_name, sim = sims[0]
+
+    # raw drawing on an Agg figure (what every backend does in the kernel)
+    for layout in ("constrained", None):
+        fig = Figure(figsize=(8, 3.5), dpi=100, layout=layout)
+        FigureCanvasAgg(fig)
+        setup, update = setup_two_axes(sim)
+        artists = setup(fig)
+        blitter = Blitter(fig, artists)
+        blitter.full()
+        label = layout or "no layout engine"
+        rows.append((f"draw (full), {label}", *stats(timed(lambda i, b=blitter: b.full(), 10))))
+    rows.append(("draw (blit): restore + 3 lines", *stats(timed(lambda i: blitter.blit(), repeat))))
+    rows.append(("image-fallback encode (PNG, level 1)",
+                 *stats(timed(lambda i: png_bytes(fig.canvas), repeat))))  # fmt: skip
+
+    # end to end through the Panel (update callback + draw + sending the frame)
+    panels = [("image", {})]
+    try:
+        import ipympl  # noqa: F401
+
+        panels += [
+            ("ipympl", {"connected": False}),
+            ("ipympl", {"connected": True}),
+            ("ipympl", {"connected": True, "hidpi": True}),
+        ]
+    except ImportError:
+        pass
+    e2e = []
+    for backend, opts in panels:
+        setup, update = setup_two_axes(sim)
+        panel = Panel(PARAMS, setup, update, backend=backend)
+        label = backend
+        if backend == "ipympl":
+            # Until the browser view reports "initialized", ipympl also re-encodes a
+            # full PNG per frame for embedding; afterwards it sends only diff frames.
+            panel.fig.canvas.syncing_data_url = not opts["connected"]
+            label += ", front end connected" if opts["connected"] else ", no front end yet"
+            if opts.get("hidpi"):
+                # a HiDPI screen makes the browser ask for twice the pixels per axis
+                panel.fig.canvas._handle_set_device_pixel_ratio(2)
+                panel.fig.canvas.draw()
+                label += ", HiDPI x2"
+        totals, updates, draws = [], [], []
+        for i in range(repeat):
+            start = time.perf_counter()
+            panel.set(**sweep(i))
+            totals.append(time.perf_counter() - start)
+            updates.append(panel.last_timing["update"])
+            draws.append(panel.last_timing["draw"])
+            assert panel.ok, panel.status
+        assert panel.full_draws <= 2, "fixed limits: only the first draws are full"
+        e2e.append((label, stats(updates), stats(draws), stats(totals)))
+        panel.close()
+
+    print(f"nlctrl panel benchmark  (python {platform.python_version()}, "
+          f"matplotlib {matplotlib.__version__}, {repeat} repeats, 800x350 px figure)")  # fmt: skip
+    print(f"\n{'step':58s} {'median ms':>10s} {'p90 ms':>8s}")
+    for name, med, p90 in rows:
+        print(f"{name:58s} {med:10.2f} {p90:8.2f}")
+    print(f"\nPanel.set() end to end, simulate = {sim_name}")
+    print(f"{'backend':36s} {'update cb':>14s} {'draw+send':>14s} {'total':>14s}")
+    print(f"{'':36s} {'(median/p90)':>14s} {'(median/p90)':>14s} {'(median/p90)':>14s}")
+    for label, upd, drw, tot in e2e:
+        cells = [f"{m:6.1f}/{p:5.1f}" for m, p in (upd, drw, tot)]
+        ok = "ok" if tot[0] <= TARGET_MS else "OVER"
+        print(f"{label:36s} {cells[0]:>14s} {cells[1]:>14s} {cells[2]:>14s}  {ok}")
+    print(f"\ntarget: total median <= {TARGET_MS:.0f} ms per update")
+
+
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=60, help="samples per measurement")
+    main(parser.parse_args().repeat)
