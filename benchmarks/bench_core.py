@@ -1,0 +1,67 @@
+"""Benchmarks of the core: cold import, one simulation, a 400-initial-condition batch.
+
+Run: ``.venv/bin/python benchmarks/bench_core.py``. Prints a table of medians; targets
+from the design card: import < 1 s, simulation <= 5 ms, 400-IC batch <= 30 ms.
+"""
+
+import statistics
+import subprocess
+import sys
+import time
+
+import numpy as np
+import sympy as sp
+
+from nlctrl_helpers.simulation import simulate, simulate_batch
+from nlctrl_helpers.systems import SymbolicSystem
+
+
+def timed(fn, repeat):
+    times = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times), max(times)
+
+
+def cold_import(repeat=5):
+    code = "import time; t=time.perf_counter(); import nlctrl_helpers; print(time.perf_counter()-t)"
+    vals = [
+        float(
+            subprocess.run(
+                [sys.executable, "-c", code], capture_output=True, text=True, check=True
+            ).stdout
+        )
+        for _ in range(repeat)
+    ]
+    return statistics.median(vals), max(vals)
+
+
+def main():
+    th, w = sp.symbols("theta omega")
+    pendulum = SymbolicSystem([th, w], [w, -sp.sin(th) - 0.5 * w], name="damped pendulum")
+    simulate(pendulum, [1.0, 0.0], 5.0)  # build the lambdified functions once
+    X0 = np.random.default_rng(0).uniform(-3, 3, (2, 400))
+    simulate_batch(pendulum, X0, 5.0)
+    rows = [
+        ("cold import nlctrl_helpers", *cold_import(), 1.0),
+        (
+            "simulate: pendulum, 5 s, rtol 1e-8 (DOP853)",
+            *timed(lambda: simulate(pendulum, [1.0, 0.0], 5.0), 30),
+            0.005,
+        ),
+        (
+            "simulate_batch: 400 ICs, 5 s, rtol 1e-6",
+            *timed(lambda: simulate_batch(pendulum, X0, 5.0), 10),
+            0.030,
+        ),
+    ]
+    print(f"{'benchmark':48s} {'median':>10s} {'max':>10s} {'target':>10s}")
+    for name, med, worst, target in rows:
+        flag = "" if med <= target else "  (over target)"
+        print(f"{name:48s} {med * 1e3:8.2f}ms {worst * 1e3:8.2f}ms {target * 1e3:8.0f}ms{flag}")
+
+
+if __name__ == "__main__":
+    main()
