@@ -152,6 +152,13 @@ def _run_bounded(generator, args, timeout: float):
     generator yielded before the deadline, whether it ran to the end, and an
     error message if it raised.
     """
+    if multiprocessing.current_process().daemon:
+        # daemonic processes (e.g. multiprocessing.Pool workers) may not start
+        # children: run inline, without the time bound
+        try:
+            return list(generator(*args)), True, None
+        except Exception as exc:  # noqa: BLE001 - same contract as the child
+            return [], False, f"{type(exc).__name__}: {exc}"
     ctx = _context()
     receiver, sender = ctx.Pipe(duplex=False)
     with warnings.catch_warnings():
@@ -194,7 +201,9 @@ def _run_bounded(generator, args, timeout: float):
 def bounded_simplify(expr, timeout: float = 5.0):
     """Simplify ``expr`` with a wall-clock time limit.
 
-    The work runs in a child process (``fork`` where available): first the
+    The work runs in a child process (``fork`` where available, else
+    ``spawn``; inside a daemonic worker process, which may not start children,
+    it runs inline without the bound): first the
     cheap canonical forms ``expand``, ``cancel`` and ``trigsimp``, stopping as
     soon as one of them is ``0`` (or another plain number); only then
     ``sympy.simplify``. The child is killed when ``timeout`` seconds have
