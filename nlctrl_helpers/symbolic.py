@@ -32,6 +32,8 @@ from dataclasses import dataclass
 import numpy as np
 import sympy as sp
 from sympy.core.function import AppliedUndef
+from sympy.functions.elementary.hyperbolic import HyperbolicFunction
+from sympy.functions.elementary.trigonometric import TrigonometricFunction
 
 from ._validate import finite_scalar, positive
 
@@ -112,7 +114,10 @@ _CHEAP_STAGES = (
 def _simplify_stages(expr):
     """Yield ``(stage, expr)``: cheap canonical forms first, ``simplify`` last."""
     current = expr
+    has_trig = expr.has(TrigonometricFunction, HyperbolicFunction)
     for name, func in _CHEAP_STAGES:
+        if name == "trigsimp" and not has_trig:
+            continue
         current = _apply(func, current)
         yield name, current
         if _is_zero(current) or _is_number(current):

@@ -428,3 +428,17 @@ def test_decrease_region_search_bound_and_errors():
         decrease_region_estimate(([-x, -y], [x, y]), np.eye(2), radius=0)
     unstable = decrease_region_estimate((x / 2 + x**3, [x]), [[1.0]])
     assert unstable.c < 1e-10 and "does not decrease near x_eq" in unstable.message
+
+
+def test_norm_is_not_a_lyapunov_function_for_non_normal_schur_matrix():
+    """Spectral radius < 1 does not give ||A x|| <= rho(A) ||x|| (notes section 4.5)."""
+    A = np.array([[0.5, 2.0], [0.0, 0.5]])  # eigenvalues 0.5, 0.5
+    field = (sp.Matrix(A) * sp.Matrix([x, y]), [x, y])
+    dv_norm = difference(x**2 + y**2, field)
+    res = check_definite(dv_norm, [x, y], "negative_semi")
+    assert not res.holds
+    p = np.array([res.worst_point[x], res.worst_point[y]])
+    assert np.linalg.norm(A @ p) > np.linalg.norm(p)
+    # a quadratic V from the discrete Lyapunov equation does decrease
+    quad = quadratic_lyapunov(A, discrete=True, states=[x, y])
+    assert check_definite(difference(quad.V, field), [x, y], "negative").holds
