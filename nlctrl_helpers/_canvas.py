@@ -25,6 +25,7 @@ from __future__ import annotations
 import functools
 import importlib.util
 import io
+import os
 import sys
 import warnings
 
@@ -33,6 +34,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 BACKENDS = ("auto", "ipympl", "image")
+BACKEND_ENV = "NLCTRL_PANEL_BACKEND"
 
 
 def ipympl_available() -> bool:
@@ -51,6 +53,10 @@ def ipympl_available() -> bool:
 def resolve_backend(backend: str) -> str:
     """Turn ``"auto"`` into ``"ipympl"`` or ``"image"``; check the name.
 
+    ``"auto"`` follows the environment variable ``NLCTRL_PANEL_BACKEND``
+    (``ipympl`` or ``image``) when it is set, e.g. on a JupyterHub whose front
+    end lacks ipympl's extension although the kernel can import it.
+
     Examples
     --------
     >>> resolve_backend("image")
@@ -61,6 +67,13 @@ def resolve_backend(backend: str) -> str:
             f"backend must be one of {', '.join(map(repr, BACKENDS))}, got {backend!r}"
         )
     if backend == "auto":
+        forced = os.environ.get(BACKEND_ENV, "").strip().lower()
+        if forced:
+            if forced not in BACKENDS[1:]:
+                raise ValueError(
+                    f"{BACKEND_ENV} must be 'ipympl' or 'image' (or unset), got {forced!r}"
+                )
+            return resolve_backend(forced)
         return "ipympl" if ipympl_available() else "image"
     if backend == "ipympl" and importlib.util.find_spec("ipympl") is None:
         raise ValueError("backend='ipympl' needs the ipympl package; use 'image' or 'auto'")
@@ -121,8 +134,8 @@ class Blitter:
 
     def _on_draw(self, event) -> None:
         canvas = self.fig.canvas
-        if event is not None and event.canvas is not canvas or canvas.is_saving():
-            return
+        if (event is not None and event.canvas is not canvas) or canvas.is_saving():
+            return  # a savefig() must not become the cached background
         self._background = canvas.copy_from_bbox(self.fig.bbox)
         self._background_size = self._size()
         self._draw_artists()

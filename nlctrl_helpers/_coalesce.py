@@ -129,6 +129,20 @@ class Coalescer:
         if not self._running:
             self._drain()
 
+    def cancel(self) -> None:
+        """Drop waiting values and any timer (e.g. when the panel closes).
+
+        Examples
+        --------
+        >>> c = Coalescer(print)
+        >>> c.cancel(); c.pending
+        False
+        """
+        if self._timer is not None:
+            self._timer.cancel()
+            self._timer = None
+        self._slot = None
+
     def _on_timer(self) -> None:
         self._timer = None
         if not self._running:

@@ -179,7 +179,9 @@ class Panel:
         ``True``: every change updates (coalesced). ``False`` (slow updates,
         e.g. MPC): a Run button with a progress bar triggers the update.
     backend : {"auto", "ipympl", "image"}, optional
-        How the figure is shown; see the module notes.
+        How the figure is shown; see the module notes. ``"auto"`` picks
+        ipympl when importable (not in Colab), unless the environment variable
+        ``NLCTRL_PANEL_BACKEND`` says ``ipympl`` or ``image``.
     figsize : tuple of float, optional
         Figure size in inches.
     dpi : float, optional
@@ -207,6 +209,12 @@ class Panel:
         Name -> slider, dropdown or checkbox.
     status_line : ipywidgets.HTML
         The status line (CSS class ``nlctrl-status``).
+    run_button : ipywidgets.Button or None
+        The Run button (``live=False`` only; CSS class ``nlctrl-run``).
+    progress_bar : ipywidgets.IntProgress or None
+        Progress of a run, 0-100 (``live=False`` only).
+    backend : str
+        ``"ipympl"`` or ``"image"``.
     update_count : int
         How many times ``update`` was called.
     last_error : BaseException or None
@@ -481,6 +489,8 @@ class Panel:
     def set(self, **values) -> None:
         """Set controls by name and update at once (synchronously).
 
+        With ``live=False`` the values are only set; :meth:`run` computes.
+
         Parameters
         ----------
         **values
@@ -597,10 +607,7 @@ class Panel:
         if self.closed:
             return
         self.closed = True
-        timer = self._coalescer._timer
-        if timer is not None:
-            timer.cancel()
-            self._coalescer._timer = None
+        self._coalescer.cancel()
         self._blitter.disconnect()
         self._display.close()
         for w in _descendants(self.widget):

@@ -1,6 +1,8 @@
 import asyncio
 import base64
 import io
+import sys
+import types
 from types import SimpleNamespace
 
 import ipywidgets as widgets
@@ -127,6 +129,21 @@ def test_setup_must_return_artists_and_backend_is_checked():
         Panel(SINE, lambda fig: fig.add_subplot(), sine_update, backend="image")
     with pytest.raises(ValueError, match="backend must be one of 'auto', 'ipympl', 'image'"):
         sine_panel(backend="svg")
+
+
+def test_backend_choice_and_environment_override(monkeypatch):
+    pytest.importorskip("ipympl")
+    monkeypatch.setenv("NLCTRL_PANEL_BACKEND", "image")
+    assert sine_panel(backend="auto").backend == "image"
+    assert sine_panel(backend="ipympl").backend == "ipympl"  # explicit choice wins
+    monkeypatch.setenv("NLCTRL_PANEL_BACKEND", "ipympl")
+    assert sine_panel(backend="auto").backend == "ipympl"
+    monkeypatch.setenv("NLCTRL_PANEL_BACKEND", "svg")
+    with pytest.raises(ValueError, match="NLCTRL_PANEL_BACKEND must be 'ipympl' or 'image'"):
+        sine_panel(backend="auto")
+    monkeypatch.delenv("NLCTRL_PANEL_BACKEND")
+    monkeypatch.setitem(sys.modules, "google.colab", types.ModuleType("google.colab"))
+    assert sine_panel(backend="auto").backend == "image"  # Colab lacks ipympl's front end
 
 
 def test_css_classes_for_browser_tests():
