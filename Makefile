@@ -12,13 +12,14 @@ PORT   ?= 8888
 # Notebook runs: two workers, one notebook per worker at a time.
 NBVAL_ARGS ?= -n 2 --dist loadfile
 
-.PHONY: lab test lint unit notebooks test-notebook my-copy venv clean help
+.PHONY: lab test lint unit notebooks test-notebook my-copy html venv clean help
 
 help:
 	@echo "make lab    open JupyterLab on notebooks/ (sets up .venv first)"
 	@echo "make test   ruff, unit tests, every notebook under nbval"
 	@echo "make test-notebook NB=notebooks/05_backstepping.ipynb   one notebook"
 	@echo "make my-copy  copy the notebooks into my-work/ (never overwritten by updates)"
+	@echo "make html     execute the notebooks and render the static HTML book in build/html/"
 
 venv: $(STAMP)
 
@@ -43,6 +44,9 @@ lab: $(STAMP)
 
 my-copy: $(STAMP)
 	"$(BIN)/python" -m nlctrl_helpers my-copy --course notebooks --dest my-work
+
+html: $(STAMP)
+	"$(BIN)/python" -m nlctrl_helpers html --course notebooks --out build/html
 
 lint: $(STAMP)
 	"$(BIN)/ruff" check .
