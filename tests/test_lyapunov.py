@@ -261,7 +261,9 @@ def test_discrete_lyapunov_against_kronecker(n, non_normal):
     B = rng.normal(size=(n, n))
     Q = B @ B.T + n * np.eye(n)
     P = solve_discrete_lyapunov(A, Q)
-    assert np.allclose(P, _kron_discrete(A, Q), rtol=1e-7, atol=1e-9)
+    Pk = _kron_discrete(A, Q)
+    # strongly non-normal A give ||P|| ~ 1e9: compare in norm, relative to ||P||
+    assert np.linalg.norm(P - Pk) <= 1e-6 * np.linalg.norm(Pk)
     assert np.allclose(A.T @ P @ A - P, -Q, atol=1e-8 * np.linalg.norm(Q))
     assert np.all(np.linalg.eigvalsh(P) > 0)
 

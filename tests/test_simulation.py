@@ -1,5 +1,6 @@
 import numpy as np
 import pytest
+import scipy.integrate
 import scipy.linalg
 import sympy as sp
 
@@ -51,7 +52,7 @@ def test_quartic_blow_up_faster_than_solver_is_escape_not_error():
     # independent estimate: the escape time of xi' = xi^4 + sin xi + 7.4 from 1.8
     grid = np.linspace(1.8, 1e4, 2_000_001)
     integrand = 1.0 / (grid**4 + np.sin(grid) + 7.4)
-    t_star = np.trapezoid(integrand, grid) + 1 / (3 * 1e4**3)
+    t_star = scipy.integrate.trapezoid(integrand, grid) + 1 / (3 * 1e4**3)
     assert tr.t_escape == pytest.approx(t_star, rel=1e-3)
 
 
