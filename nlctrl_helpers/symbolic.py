@@ -35,6 +35,7 @@ from sympy.core.function import AppliedUndef
 from sympy.functions.elementary.hyperbolic import HyperbolicFunction
 from sympy.functions.elementary.trigonometric import TrigonometricFunction
 
+from ._lambdify import lambdify
 from ._validate import finite_scalar, positive
 
 __all__ = [
@@ -327,7 +328,7 @@ def _lambdify_batch(symbols, exprs, *, complex_inputs: bool = False):
     the callers skip.
     """
     symbols = tuple(symbols)
-    fn = sp.lambdify(symbols, list(exprs), modules="numpy", cse=True)
+    fn = lambdify(symbols, list(exprs), modules="numpy")
     n_out = len(exprs)
     dtypes = (complex, float) if complex_inputs else (float,)
 

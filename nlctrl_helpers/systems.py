@@ -28,6 +28,7 @@ from functools import cached_property
 import numpy as np
 import sympy as sp
 
+from ._lambdify import lambdify
 from ._validate import finite_array, finite_scalar
 
 __all__ = ["Parameter", "SymbolicSystem", "NumericFunction"]
@@ -516,12 +517,12 @@ class NumericFunction:
     def __post_init__(self):
         args = self.system._arg_symbols
         # numpy version: works on batches (arrays) and is what callers may use directly
-        self._fn = sp.lambdify(args, self.exprs, modules="numpy", cse=True)
+        self._fn = lambdify(args, self.exprs, modules="numpy")
         # math version: ~5x faster on Python floats, used for single states (the hot
         # path of a one-trajectory simulation); math raises OverflowError/ValueError
         # where numpy would return inf/nan, and callers treat both as non-finite.
         try:
-            self._fn_scalar = sp.lambdify(args, self.exprs, modules="math", cse=True)
+            self._fn_scalar = lambdify(args, self.exprs, modules="math")
             probe = [0.3 + 0.1 * i for i in range(len(args))]
             self._fn_scalar(*probe)
         except (NameError, TypeError, AttributeError, KeyError):

@@ -123,3 +123,18 @@ def test_subs_removes_parameter():
     s = cart().subs({"c": 1})
     assert s.params == ()
     assert s.rhs[1] == -v + u
+
+
+def test_states_named_like_cse_temporaries_evaluate_correctly():
+    # sympy < 1.13 used x0, x1, ... for CSE temporaries, shadowing states named x1, x2
+    x0, x1, x2 = sp.symbols("x0 x1 x2")
+    r2 = x1**2 + x2**2
+    s = SymbolicSystem(
+        [x1, x2],
+        [(x1**2 * (x2 - x1) + x2**5) / r2, x2**2 * (x0 + x2) / r2],
+        params=[Parameter(x0, 1.0, 0.0, 2.0)],
+    )
+    f = s.numeric_rhs()
+    assert np.allclose(f(0.0, [1.0, 0.0]), [-1.0, 0.0])
+    assert np.allclose(f(0.0, np.array([[1.0], [0.0]]))[:, 0], [-1.0, 0.0])
+    assert np.allclose(f(0.0, [1.0, 2.0]), [(1.0 + 32.0) / 5.0, 4.0 * 3.0 / 5.0])
