@@ -1,6 +1,11 @@
 """Proofs of the 4.6.1-4.6.2 errata (backstepping)."""
 
+import re
+
+import numpy as np
 import sympy as sp
+from scipy.integrate import solve_ivp
+from scipy.linalg import expm
 
 xi, eta, k1, k2, nu = sp.symbols("xi eta k1 k2 nu", real=True)
 phi = -(xi**4) - sp.sin(xi) - k1 * xi
@@ -13,9 +18,13 @@ def test_erratum_e4_6_1_closed_loop():
 
 
 def test_erratum_e4_6_1_v1dot():
-    v1dot = xi * xi_dot.subs(eta, phi)
+    V1 = xi**2 / 2
+    v1dot = sp.diff(V1, xi) * xi_dot.subs(eta, phi)
     assert sp.simplify(v1dot - (-k1 * xi**2)) == 0
     assert sp.simplify(v1dot - (-k2 * xi**2)) != 0
+    # the same V1 is the first term of the composite V = (xi^2 + z^2) / 2
+    z = sp.Symbol("z", real=True)
+    assert sp.simplify(V1 + z**2 / 2 - (xi**2 + z**2) / 2) == 0
 
 
 def test_erratum_e4_6_1_nu():
@@ -52,3 +61,121 @@ def test_erratum_e4_6_2_phidot_sign():
     target = sp.expand(-k1 * xi**2 - k2 * z**2)
     assert sp.simplify(V_dot(corrected) - target) == 0
     assert sp.simplify(V_dot(printed) - target) != 0
+
+
+# ---------------------------------------------------------------- the simulation of figure 7
+K = 5.0
+X0 = np.array([1.8, 7.4])
+T_FINAL = 5.0
+T_EVAL = np.linspace(0.0, T_FINAL, 201)
+
+
+def closed_loop(t, x):
+    """(4.29)-(4.30) with the corrected (4.33), written out by hand."""
+    s, e = x
+    z = e + s**4 + np.sin(s) + K * s
+    nu = -s - (4 * s**3 + np.cos(s) + K) * (z - K * s) - K * z
+    return np.array([s**4 + np.sin(s) + e, nu])
+
+
+def exact(t):
+    """In (xi, z) the closed loop is linear: (xi, z)(t) = expm(A t) (xi, z)(0)."""
+    A = np.array([[-K, 1.0], [-1.0, -K]])
+    w0 = np.array([X0[0], X0[1] + X0[0] ** 4 + np.sin(X0[0]) + K * X0[0]])
+    W = np.column_stack([expm(A * ti) @ w0 for ti in t])
+    s, z = W
+    return np.vstack([s, z - s**4 - np.sin(s) - K * s])
+
+
+def jacobian(x, h=1e-6):
+    return np.column_stack(
+        [(closed_loop(0, x + h * e) - closed_loop(0, x - h * e)) / (2 * h) for e in np.eye(2)]
+    )
+
+
+def run(method, rtol, atol):
+    """Integrate; return (accepted steps, RHS evaluations, max error against the exact solution)."""
+    sol = solve_ivp(
+        closed_loop, (0.0, T_FINAL), X0, method=method, rtol=rtol, atol=atol, dense_output=True
+    )
+    assert sol.success
+    return sol.t.size - 1, sol.nfev, float(np.max(np.abs(sol.sol(T_EVAL) - exact(T_EVAL))))
+
+
+def test_erratum_e4_6_1_stiff():
+    # the exact solution is right: it satisfies the ODE (central differences in time)
+    t = np.linspace(0.0, T_FINAL, 2001)
+    x = exact(t)
+    dxdt = np.gradient(x, t, axis=1, edge_order=2)
+    f = np.column_stack([closed_loop(0, x[:, i]) for i in range(t.size)])
+    assert np.max(np.abs(dxdt - f)[:, 5:-5]) < 1e-2 * np.max(np.abs(f))
+    # Jacobian eigenvalues along the trajectory stay moderate
+    lam = np.array([np.abs(np.linalg.eigvals(jacobian(x[:, i]))).max() for i in range(0, 2001, 10)])
+    assert lam.max() < 30.0
+    assert np.all(lam[lam.size // 5 :] < 5.2)  # |-5 +- i| = 5.1 after the first second
+    # RK45's steps are accuracy-limited: 4 decades of tolerance give about 10^(4/5) = 6.3 x steps
+    steps_loose = run("RK45", 1e-4, 1e-7)[0]
+    steps_tight = run("RK45", 1e-8, 1e-11)[0]
+    assert 0.6 * 10**0.8 < steps_tight / steps_loose < 1.6 * 10**0.8
+    # MATLAB's defaults (RelTol 1e-3, AbsTol 1e-6): ode45's pair beats ode23's
+    n23, _, e23 = run("RK23", 1e-3, 1e-6)
+    n45, _, e45 = run("RK45", 1e-3, 1e-6)
+    assert e45 < e23 and n45 < n23
+    # at rtol = 1e-6 RK45 is more accurate for fewer right-hand-side evaluations
+    _, f23, e23 = run("RK23", 1e-6, 1e-9)
+    _, f45, e45 = run("RK45", 1e-6, 1e-9)
+    assert e45 < e23 and f45 < f23
+
+
+def _undefined_names(matlab: str) -> list[str]:
+    """Names read before they are assigned (function handles @f and calls excluded)."""
+    assigned, undefined = set(), []
+    for line in matlab.strip().splitlines():
+        lhs, rhs = line.split("=", 1)
+        rhs = re.sub(r"'[^']*'(?=;)", "", rhs)  # string literals such as 'Ex1p1closedloop'
+        for match in re.finditer(r"(@?)([A-Za-z_]\w*)(\s*\()?", rhs):
+            handle, name, call = match.groups()
+            if handle or call or name in assigned:
+                continue
+            undefined.append(name)
+        assigned |= set(re.findall(r"[A-Za-z_]\w*", lhs))
+    return undefined
+
+
+PRINTED = """
+Y0=[1.8, 7.4]';
+TSPAN=[0,5];
+ODEFUN='Ex1p1closedloop';
+[TOUT,YOUT] = ode23(@Ex1p1closedloop,TSPAN,YO');
+"""
+CORRECTED = """
+Y0=[1.8, 7.4]';
+TSPAN=[0,5];
+[TOUT,YOUT] = ode23(@Ex1p1closedloop,TSPAN,Y0);
+"""
+
+
+def test_erratum_e4_6_1_matlab_y0():
+    assert _undefined_names(PRINTED) == ["YO"]
+    assert _undefined_names(CORRECTED) == []
+    # the checker sees through the transpose and the handle, and flags a real typo
+    assert _undefined_names("a=1;\nb=c'+a;") == ["c"]
+
+
+def test_erratum_e4_6_2_f0():
+    f = sp.cos(xi)
+    phi_g = -f - k1 * xi
+    z = eta - phi_g
+    xidot = f + eta
+    law = -xi + sp.diff(phi_g, xi) * xidot - k2 * z
+    at_origin = {xi: 0, eta: 0}
+    # the origin is not an equilibrium of the closed loop ...
+    assert xidot.subs(at_origin) == 1
+    # ... V is not zero there, so it is not positive definite about 0 ...
+    V = (xi**2 + z**2) / 2
+    assert V.subs(at_origin) == sp.Rational(1, 2)
+    # ... and (0, -f(0)) is the equilibrium, where V = 0
+    eq = {xi: 0, eta: -f.subs(xi, 0)}
+    assert xidot.subs(eq) == 0 and sp.simplify(law.subs(eq)) == 0 and V.subs(eq) == 0
+    # with f(0) = 0 (the 4.6.1 example) the origin is the equilibrium
+    assert (xi**4 + sp.sin(xi)).subs(xi, 0) == 0
