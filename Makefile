@@ -7,12 +7,16 @@ PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
+BSTAMP := $(VENV)/.browser-stamp
+CHROMIUM ?= /usr/bin/chromium
 NB     ?= notebooks
 PORT   ?= 8888
 # Notebook runs: two workers, one notebook per worker at a time.
 NBVAL_ARGS ?= -n 2 --dist loadfile
+# JupyterLab refuses to run as root (containers, CI) unless told it may
+ROOT_FLAG := $(shell [ "$$(id -u)" = 0 ] && echo --allow-root)
 
-.PHONY: lab test lint unit notebooks test-notebook my-copy html venv clean help
+.PHONY: lab test lint unit notebooks test-notebook test-browser browser-latency my-copy html venv clean help
 
 help:
 	@echo "make lab    open JupyterLab on notebooks/ (sets up .venv first)"
@@ -20,6 +24,7 @@ help:
 	@echo "make test-notebook NB=notebooks/05_backstepping.ipynb   one notebook"
 	@echo "make my-copy  copy the notebooks into my-work/ (never overwritten by updates)"
 	@echo "make html     execute the notebooks and render the static HTML book in build/html/"
+	@echo "make test-browser   every notebook in JupyterLab in headless Chromium (needs chromium)"
 
 venv: $(STAMP)
 
@@ -40,10 +45,23 @@ $(STAMP): pyproject.toml
 lab: $(STAMP)
 	@dir=notebooks; [ -d my-work ] && dir=my-work; \
 	echo "Opening JupyterLab on $$dir/ (Ctrl-C to stop)"; \
-	"$(BIN)/jupyter" lab --notebook-dir="$$dir" --port=$(PORT) $(LAB_ARGS)
+	"$(BIN)/jupyter" lab --notebook-dir="$$dir" --port=$(PORT) $(ROOT_FLAG) $(LAB_ARGS)
 
 my-copy: $(STAMP)
 	"$(BIN)/python" -m nlctrl_helpers my-copy --course notebooks --dest my-work
+
+$(BSTAMP): $(STAMP)
+	"$(BIN)/python" -m pip install --quiet -e ".[test,browser]"
+	@touch "$(BSTAMP)"
+
+# Real-browser tests: JupyterLab on a temporary copy of notebooks/, driven by Playwright
+# in the system's Chromium (Debian: apt-get install chromium). Not part of `make test`.
+test-browser: $(BSTAMP)
+	@[ -x "$(CHROMIUM)" ] || { echo "Chromium not found at $(CHROMIUM) (Debian: apt-get install chromium; or set CHROMIUM=...)"; exit 1; }
+	NLCTRL_CHROMIUM="$(CHROMIUM)" "$(BIN)/pytest" -q -p no:cacheprovider tests_browser
+
+browser-latency: $(BSTAMP)
+	NLCTRL_CHROMIUM="$(CHROMIUM)" "$(BIN)/python" benchmarks/browser_latency.py
 
 html: $(STAMP)
 	"$(BIN)/python" -m nlctrl_helpers html --course notebooks --out build/html

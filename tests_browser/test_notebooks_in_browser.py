@@ -1,0 +1,38 @@
+"""Every course notebook in a real JupyterLab.
+
+Run All without errors, then the main panel
+responds to the keyboard and to a drag, and really repaints.
+"""
+
+import pathlib
+
+import pytest
+from labdriver import ROOT, NotebookPage
+
+NOTEBOOKS = sorted(p.name for p in (ROOT / "notebooks").glob("*.ipynb"))
+
+
+@pytest.mark.parametrize("name", NOTEBOOKS)
+def test_notebook_runs_and_its_panel_repaints(lab, page, screenshots, name):
+    nb = NotebookPage(page, lab, name).open()
+    state = nb.run_all()
+    stem = pathlib.Path(name).stem
+    page.screenshot(path=str(screenshots / f"{stem}.png"), full_page=False)
+    assert not state["errors"], state["errors"]
+    assert state["pending"] == 0 and state["status"] == "idle", state
+
+    panel = nb.panel(0)
+    assert "failed" not in nb.status_text(panel)
+    before = nb.fingerprint(panel)
+    assert before != "none", "the panel shows no canvas or image"
+
+    nb.press_slider(panel, "ArrowRight")
+    nb.press_slider(panel, "ArrowRight")
+    assert nb.wait_for_change(panel, before), "the plot did not change after a key press"
+    after_keys = nb.fingerprint(panel)
+
+    nb.drag_slider(panel, dx=60)
+    assert nb.wait_for_change(panel, after_keys), "the plot did not change after a drag"
+    panel.screenshot(path=str(screenshots / f"{stem}-panel.png"))
+    status = nb.status_text(panel)
+    assert "failed" not in status and "error" not in status.lower(), status
