@@ -267,6 +267,9 @@ class IpymplDisplay:
         canvas.header_visible = False
         canvas.footer_visible = False
         canvas.toolbar_position = "right"
+        # ipympl sets the view size in Canvas._repr_mimebundle_, which never runs for a
+        # canvas inside a box: without this the browser shows a 0 x 0 canvas.
+        canvas._size = tuple(float(v) for v in canvas.get_width_height())
         self.widget = canvas
         self.frames = 0
 

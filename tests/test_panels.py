@@ -319,6 +319,8 @@ def test_ipympl_canvas_gets_diff_frames():
     canvas = panel.fig.canvas
     assert isinstance(canvas, Canvas) and canvas in list(_all_widgets(panel.widget))
     assert Gcf.get_num_fig_managers() == n_before  # not registered with pyplot
+    # the browser view is sized from _size; inside a box nobody else sets it
+    assert tuple(canvas._size) == (800.0, 350.0)
     sent = []
     canvas.send_binary = sent.append  # what would go to the browser
     canvas.syncing_data_url = False  # as after the front end said "initialized"
