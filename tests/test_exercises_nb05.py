@@ -31,12 +31,13 @@ def test_unanswered_is_reported_not_failed(check):
 
 
 def test_escape_time_right_answer_is_the_simulated_escape():
+    assert nb05.ESCAPE_X0 == (1.0, 0.0)
     design = toy_design()
-    tr = simulate(design.open_loop(), [1.8, 7.4], 1.0)
+    tr = simulate(design.open_loop(), list(nb05.ESCAPE_X0), 5.0)
     assert tr.status == "escaped"
     assert nb05.check_escape_time(tr.t_escape).passed
-    assert not nb05.check_escape_time(1.0 / (3 * 1.8**3)).passed
-    assert "xi' = xi^4 alone" in nb05.check_escape_time(1.0 / (3 * 1.8**3)).hint
+    assert not nb05.check_escape_time(1.0 / 3.0).passed
+    assert "xi' = xi^4 alone" in nb05.check_escape_time(1.0 / 3.0).hint
 
 
 def test_virtual_control_from_the_general_design():
@@ -61,7 +62,8 @@ def test_control_law_from_the_general_design_and_the_notes_sign():
 
 def test_initial_effort_matches_the_simulation():
     d = toy_design()
-    tr = simulate(d.closed_loop(), [1.8, 7.4], 1.0, {"k1": 5.0, "k2": 5.0})
+    assert nb05.EFFORT_GAINS == (1.0, 2.0)
+    tr = simulate(d.closed_loop(), [1.8, 7.4], 1.0, {"k1": 1.0, "k2": 2.0})
     assert nb05.check_initial_effort(float(tr["nu"][0])).passed
     assert not nb05.check_initial_effort(-float(tr["nu"][0])).passed
 
@@ -89,7 +91,7 @@ def test_decay_rate_bound_holds_and_is_tight():
 
 
 def test_answers_never_appear_in_messages():
-    expected = ["0.0441", "0.04418", "671.4", "671.5"]
+    expected = ["0.248", "0.249", "497.9", "498"]  # the escape time and nu(0), rounded
     for check, answer in [(nb05.check_escape_time, 1.0), (nb05.check_initial_effort, 0.0)]:
         result = check(answer)
         text = str(result) + repr(check)
@@ -107,6 +109,10 @@ def test_import_is_cheap():
 
 
 def test_escape_answer_value():
-    # an independent value (mpmath, 30 digits) within the check's tolerance
-    assert nb05.check_escape_time(0.0441801551).passed
-    assert not nb05.check_escape_time(0.0441801551 * 1.01).passed
+    # an independent value: mpmath at 30 digits, quad(1/(x^4 + sin x), [1, inf])
+    import mpmath
+
+    mpmath.mp.dps = 30
+    value = float(mpmath.quad(lambda x: 1 / (x**4 + mpmath.sin(x)), [1, 2, 10, mpmath.inf]))
+    assert nb05.check_escape_time(value).passed
+    assert not nb05.check_escape_time(value * 1.01).passed

@@ -28,7 +28,9 @@ from nlctrl_helpers.checks import (
 )
 
 __all__ = [
+    "EFFORT_GAINS",
     "EQUILIBRIUM_OPTIONS",
+    "ESCAPE_X0",
     "check_control_law",
     "check_decay_rate",
     "check_equilibrium",
@@ -41,6 +43,11 @@ _XI = sp.Symbol("xi", real=True)
 _ETA = sp.Symbol("eta", real=True)
 _K1, _K2 = sp.symbols("k1 k2", positive=True)
 _F = _XI**3 + _XI**2  # the exercise plant's f(xi)
+
+#: Initial state ``(xi(0), eta(0))`` of the escape-time question (exercise 1).
+ESCAPE_X0 = (1.0, 0.0)
+#: Gains ``(k1, k2)`` of the initial-effort question (exercise 4).
+EFFORT_GAINS = (1.0, 2.0)
 
 #: Options of the equilibrium question (exercise 5).
 EQUILIBRIUM_OPTIONS = (
@@ -55,19 +62,20 @@ EQUILIBRIUM_OPTIONS = (
 def _escape_check():
     from nlctrl_helpers.ode_checks import escape_time
 
-    expected = escape_time(lambda x: x**4 + math.sin(x) + 7.4, 1.8)
-    pure_quartic = 1.0 / (3 * 1.8**3)  # xi' = xi^4 alone
+    xi0, eta0 = ESCAPE_X0
+    expected = escape_time(lambda x: x**4 + math.sin(x) + eta0, xi0)
+    pure_quartic = 1.0 / (3 * xi0**3)  # xi' = xi^4 alone
     return make_number_check(
         expected,
         hints=[
             (
                 pure_quartic,
-                "That is the escape time of xi' = xi^4 alone: eta(0) = 7.4 and sin(xi) also "
-                "push xi up.",
+                "That is the escape time of xi' = xi^4 alone: sin(xi) also pushes xi up.",
             )
         ],
         name="your escape time",
-        hint="With nu = 0, eta stays at 7.4: separate variables in xi' = xi^4 + sin(xi) + 7.4.",
+        hint="With nu = 0, eta keeps its initial value: separate variables in "
+        "xi' = xi^4 + sin(xi) + eta(0) and integrate from xi(0) to infinity.",
         rtol=1e-3,
     )
 
@@ -111,7 +119,7 @@ def _law_check():
 
 
 def _toy_initial_law(printed: bool) -> float:
-    xi, eta, k1, k2 = 1.8, 7.4, 5.0, 5.0
+    (xi, eta), (k1, k2) = (1.8, 7.4), EFFORT_GAINS
     z = eta + xi**4 + math.sin(xi) + k1 * xi
     rest = -xi - (4 * xi**3 + math.cos(xi) + k1) * (z - k1 * xi)
     return rest / (1 + k2) if printed else rest - k2 * z
@@ -165,7 +173,7 @@ def _decay_check():
 
 
 def check_escape_time(answer):
-    """Exercise 1: the open-loop escape time from ``(1.8, 7.4)`` with ``nu = 0``, in seconds.
+    """Exercise 1: the open-loop escape time from ``ESCAPE_X0`` with ``nu = 0``, in seconds.
 
     Examples
     --------
@@ -200,7 +208,7 @@ def check_control_law(answer):
 
 
 def check_initial_effort(answer):
-    """Exercise 4: ``nu(0)`` of the notes' simulation (``k1 = k2 = 5``, ``x0 = (1.8, 7.4)``).
+    """Exercise 4: ``nu(0)`` from the notes' ``x0 = (1.8, 7.4)`` with gains ``EFFORT_GAINS``.
 
     Examples
     --------
