@@ -441,7 +441,10 @@ class Panel:
                 [autoscale_if_needed(ax, self._flat, shrink=self._shrink) for ax in self._axes]
             )
             before = self._blitter.full_draws
-            self._blitter.full() if full else self._blitter.blit()
+            if full:
+                self._blitter.full()
+            else:
+                self._blitter.blit()  # falls back to a full draw if nothing is cached
             full = self._blitter.full_draws > before
             self._display.present(full=full)
         except Exception as exc:  # keep the last good plot, report in the status line
