@@ -1,0 +1,53 @@
+"""MPC solve time per step as the horizon and the state dimension grow (notes 2.2, "key downside").
+
+Run:  .venv/bin/python benchmarks/bench_mpc.py [--horizons 10 20 40 80 160]
+                                              [--masses 1 4 16 32] [--steps 6]
+
+Plant: a chain of N masses with cubic springs (2N states, one input, Euler, dt = 0.05 s),
+every mass displaced by 0.5 m; Q = I, R = 0.1, |u| <= 1. Each cell is a short MPC run
+(single shooting, SLSQP, warm start); the table shows the median and the worst solve per
+step, the mean SLSQP iterations, and whether the worst solve fits in one sampling period
+(50 ms): if not, the controller cannot run in real time on this machine. BLAS threads are
+pinned to one (small matrices only lose from threading, and the numbers become repeatable).
+"""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+os.environ.setdefault("MKL_NUM_THREADS", "1")
+
+import argparse  # noqa: E402
+import platform  # noqa: E402
+import time  # noqa: E402
+
+from nlctrl_helpers.mpc import solve_time_study  # noqa: E402
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--horizons", type=int, nargs="+", default=[10, 20, 40, 80, 160])
+    parser.add_argument("--masses", type=int, nargs="+", default=[1, 4, 16, 32])
+    parser.add_argument("--steps", type=int, default=6)
+    args = parser.parse_args()
+    print(f"python {platform.python_version()} on {platform.machine()}, {os.cpu_count()} cores")
+    start = time.perf_counter()
+    rows = solve_time_study(args.horizons, args.masses, n_steps=args.steps)
+    print(
+        f"{'T':>4} {'states':>6} {'decisions':>9} {'median ms':>10} {'max ms':>9} "
+        f"{'iterations':>10} {'fits 50 ms':>10}  status"
+    )
+    for r in rows:
+        print(
+            f"{r['horizon']:>4} {r['n_states']:>6} {r['n_decisions']:>9} "
+            f"{r['median_ms']:>10.1f} {r['max_ms']:>9.1f} {r['mean_iterations']:>10.1f} "
+            f"{'yes' if r['max_ms'] <= 50 else 'NO':>10}  "
+            f"{'ok' if r['all_ok'] else 'SOME SOLVES FAILED'}"
+        )
+    print(f"total {time.perf_counter() - start:.1f} s")
+
+
+if __name__ == "__main__":
+    main()
