@@ -432,8 +432,29 @@ class ChainDesign:
         t = finite_array(t, "t", ndim=1)
         A = self.A_z_numeric(values)
         z0 = self.to_z(x0, values)
-        Z = np.column_stack([expm(A * ti) @ z0 for ti in t])
-        return self.from_z(Z, values)
+        return self.from_z(_propagate(A, z0, t, expm), values)
+
+
+def _propagate(A, z0, t, expm) -> np.ndarray:
+    """Return ``expm(A t_k) z0`` for all ``t_k`` (columns).
+
+    On a uniform grid one ``expm(A dt)`` is applied repeatedly (``E**k = expm(A k dt)``,
+    exact up to rounding and far faster than one ``expm`` per point); otherwise each
+    point gets its own ``expm``.
+    """
+    Z = np.empty((z0.size, t.size))
+    if t.size > 2:
+        dt = (t[-1] - t[0]) / (t.size - 1)
+        grid = t[0] + dt * np.arange(t.size)
+        if np.all(np.abs(t - grid) <= 1e-12 * (1.0 + np.abs(t))):
+            step = expm(A * dt)
+            Z[:, 0] = expm(A * t[0]) @ z0
+            for k in range(1, t.size):
+                Z[:, k] = step @ Z[:, k - 1]
+            return Z
+    for k, tk in enumerate(t):
+        Z[:, k] = expm(A * tk) @ z0
+    return Z
 
 
 def backstep_chain(fs: Sequence, states: Sequence, u, gains: Sequence | None = None) -> ChainDesign:

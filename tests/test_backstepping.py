@@ -295,3 +295,16 @@ def test_saturated_toy_escapes_below_the_peak_effort():
     assert simulate(sat, NOTES_X0, 5.0, {"u_max": float(np.ceil(peak))}).ok
     low = simulate(sat, NOTES_X0, 5.0, {"u_max": 300.0})
     assert low.status == "escaped" and low.t_escape < 0.1
+
+
+def test_exact_response_uniform_and_irregular_grids_agree():
+    d = toy_design()
+    t_uniform = np.linspace(0.5, 3.0, 251)
+    t_irregular = np.sort(np.concatenate([t_uniform[::10], [0.51, 1.234567]]))
+    a = d.exact_response(NOTES_X0, t_uniform, NOTES_GAINS)
+    b = d.exact_response(NOTES_X0, t_irregular, NOTES_GAINS)
+    assert np.allclose(a[:, ::10], b[:, np.isin(t_irregular, t_uniform[::10])], atol=1e-12)
+    A = np.array([[-5.0, 1.0], [-1.0, -5.0]])
+    w0 = d.to_z(NOTES_X0, NOTES_GAINS)
+    one_by_one = np.column_stack([expm(A * ti) @ w0 for ti in t_uniform])
+    assert np.allclose(d.to_z(a, NOTES_GAINS), one_by_one, rtol=1e-12, atol=1e-12)
