@@ -51,6 +51,7 @@ __all__ = ["concepts_panel", "pendulum_panel", "cubic_panel", "region_panel", "d
 
 _POS_COLOR = (0.85, 0.15, 0.1, 0.35)
 _FLAT_COLOR = (0.95, 0.75, 0.1, 0.35)
+_DPI = 80
 
 
 def _circle(radius: float, n: int, phase: float = 0.3) -> np.ndarray:
@@ -165,7 +166,7 @@ def pendulum_panel(backend: str = "auto") -> Panel:
                  title="Pendulum: energy vs a weighted Lyapunov candidate",
                  prompt="Start at p12 = 0 (yellow band on x2 = 0: Vdot only semidefinite); "
                  "raise p12 below b, then past b.",
-                 backend=backend, figsize=(7.0, 4.2))  # fmt: skip
+                 backend=backend, dpi=_DPI, figsize=(7.0, 4.2))  # fmt: skip
 
 
 def cubic_panel(backend: str = "auto") -> Panel:
@@ -206,7 +207,8 @@ def cubic_panel(backend: str = "auto") -> Panel:
     return Panel({"sigma": system.parameter("sigma"), "w2": (1.0, 0.2, 3.0, 0.05)},
                  setup, update, title="Cubic oscillator: linearisation is a centre",
                  prompt="Move w2 away from 1 and watch Vdot turn positive near the origin; "
-                 "then flip sigma to +0.5.", backend=backend, figsize=(5.5, 4.6))  # fmt: skip
+                 "then flip sigma to +0.5.", backend=backend, dpi=_DPI,
+                 figsize=(5.5, 4.6))  # fmt: skip
 
 
 def region_panel(backend: str = "auto") -> Panel:
@@ -266,7 +268,7 @@ def region_panel(backend: str = "auto") -> Panel:
     return Panel({"mu": system.parameter("mu"), "q": (1.0, 0.1, 10.0, 0.1)}, setup,
                  update, title="Where the linearisation's V still proves decrease",
                  prompt="Change q: the proved ellipse changes shape but never fills the basin; "
-                 "raise mu and watch both change.", backend=backend,
+                 "raise mu and watch both change.", backend=backend, dpi=_DPI,
                  figsize=(5.5, 4.8))  # fmt: skip
 
 
@@ -294,6 +296,7 @@ def discrete_panel(backend: str = "auto") -> Panel:
                                 label="lambda_A^k (the notes' bound)")  # fmt: skip
         ax.set_xlabel("step k")
         ax.set_ylabel("relative size")
+        ax.set_ylim(1e-8, 1e2)
         ax.legend(loc="lower left", fontsize="small")
         ax.set_title("x[k+1] = A x[k],  A = [[lam, h], [0, lam]]")
         return [n_line, v_line, r_line]
@@ -320,7 +323,7 @@ def discrete_panel(backend: str = "auto") -> Panel:
     return Panel({"lam": (0.8, 0.0, 1.1, 0.01), "h": (2.0, 0.0, 5.0, 0.1)}, setup, update,
                  title="Discrete time: the norm can grow while V = x'Px falls",
                  prompt="Set h = 0 (normal A: the notes' bound holds), then raise h.",
-                 backend=backend, figsize=(6.0, 3.8))  # fmt: skip
+                 backend=backend, dpi=_DPI, figsize=(6.0, 3.8))  # fmt: skip
 
 
 _CONCEPTS = {
@@ -379,4 +382,4 @@ def concepts_panel(backend: str = "auto") -> Panel:
                  choices={"example": list(_CONCEPTS)},
                  title="Stability concepts: start at radius delta, watch ||x(t)||",
                  prompt="Pick Vinograd and shrink delta: the excursion does not shrink.",
-                 backend=backend, figsize=(9.0, 3.8))  # fmt: skip
+                 backend=backend, dpi=_DPI, figsize=(9.0, 3.8))  # fmt: skip
