@@ -116,8 +116,8 @@ def response_panel(
             lines[n] = axes[1].plot(t, np.zeros_like(t), label=n)[0]
         lines[effort] = axes[2].plot(t, np.zeros_like(t), color="tab:red", label=effort)[0]
         axes[0].set_ylabel("states")
-        axes[1].set_ylabel("error coordinates z")
-        axes[2].set_ylabel(f"control effort {effort}")
+        axes[1].set_ylabel("z")
+        axes[2].set_ylabel(f"effort {effort}")
         axes[2].set_xlabel("t [s]")
         for ax in axes:
             ax.grid(True, alpha=0.3)
@@ -138,7 +138,9 @@ def response_panel(
         i = int(np.argmax(np.abs(tr[effort])))
         return f"peak |{effort}| = {abs(tr[effort][i]):.4g} at t = {tr.t[i]:.2f} s"
 
-    return Panel(sliders, setup, update, title=title, prompt=prompt, backend=backend)
+    return Panel(
+        sliders, setup, update, title=title, prompt=prompt, backend=backend, figsize=(8.0, 5.5)
+    )
 
 
 def saturation_panel(
@@ -233,4 +235,6 @@ def saturation_panel(
         lines["escape"].set_visible(False)
         return f"converges: xi(T) = {tr['xi'][-1]:.2e}"
 
-    return Panel([limit], setup, update, title=title, prompt=prompt, backend=backend)
+    return Panel(
+        [limit], setup, update, title=title, prompt=prompt, backend=backend, figsize=(8.0, 4.5)
+    )
