@@ -259,7 +259,10 @@ def region_panel(backend: str = "auto") -> Panel:
             return (2 * np.einsum("im,ij,jm->m", X, P, F)).reshape(g1.shape)
 
         art["zero"].set_data(*level_set_lines(vdot, lim, lim, [0.0], n_grid=121))
-        art["cyc"].set_data(*limit_cycle(cycle_system, [2.0, 0.0], params, t_window=25.0))
+        settle = min(60.0, 12.0 / mu)  # the cycle attracts at a rate ~ mu
+        cyc = limit_cycle(cycle_system, [2.0, 0.0], params, t_settle=settle, t_window=20.0,
+                          n_points=int(40 * (settle + 20.0)))  # fmt: skip
+        art["cyc"].set_data(*cyc)
         tr = simulate_batch(system, X0, 10.0, params, method="RK45", rtol=1e-4, atol=1e-7,
                             escape_norm=10.0, n_points=200)  # fmt: skip
         art["pp"].set_trajectories(tr.x, tr.escaped)
@@ -330,7 +333,7 @@ _CONCEPTS = {
     "harmonic oscillator (stable, not attractive)": (harmonic_oscillator, 20.0),
     "damped oscillator (exponentially stable)": (damped_oscillator, 20.0),
     "cubic oscillator, sigma = -1 (asymptotically, not exponentially)": (cubic_oscillator, 40.0),
-    "Vinograd (attractive, NOT stable)": (vinograd, 60.0),
+    "Vinograd (attractive, NOT stable)": (vinograd, 40.0),
 }
 
 
@@ -367,7 +370,7 @@ def concepts_panel(backend: str = "auto") -> Panel:
         delta = v["delta"]
         X0 = _circle(delta, n, phase=2.5)
         tr = simulate_batch(system, X0, t_final, method="RK45", rtol=1e-6, atol=1e-10,
-                            n_points=400)  # fmt: skip
+                            n_points=250)  # fmt: skip
         if tr.status != "ok":
             return tr
         for i in range(n):
