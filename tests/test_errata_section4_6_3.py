@@ -22,6 +22,7 @@ def test_erratum_e4_6_3_atan2():
         assert np.isclose(val, np.cos(z2 - th))
         z2_wrong = np.arctan(yv / xv)
         assert not np.isclose(val, np.cos(z2_wrong - th))
+    _polar_rates_flip_sign_with_arctan()
 
 
 def test_erratum_e4_6_3_claim():
@@ -38,3 +39,34 @@ def test_erratum_e4_6_3_claim():
     assert at_z2_axis == 0
     # on that set z3 cannot stay at 0 unless z2 = 0 (LaSalle): lim z3dot = -z2
     assert sp.simplify(sp.limit(z3d, z3, 0) - (-z2)) == 0
+    _closed_loop_smooth_and_converges()
+
+
+def _polar_rates_flip_sign_with_arctan():
+    # with arctan(y/x) in the left half plane both polar rates of the notes change sign
+    from nlctrl_helpers.unicycle import derive_polar_dynamics
+
+    xv, yv, th, u1v = -1.2, 0.5, 0.4, 1.0
+    r = np.hypot(xv, yv)
+    xdot, ydot = u1v * np.cos(th), u1v * np.sin(th)
+    true = [(xv * xdot + yv * ydot) / r, (xv * ydot - yv * xdot) / r**2]
+    rhs = derive_polar_dynamics()
+    for z2v, sign in [(np.arctan2(yv, xv), 1), (np.arctan(yv / xv), -1)]:
+        vals = {sp.Symbol("z1", real=True): r, sp.Symbol("z2", real=True): z2v}
+        vals[sp.Symbol("z3", real=True)] = z2v - th
+        vals[sp.Symbol("u1", real=True)] = u1v
+        got = [float(rhs[0].subs(vals)), float(rhs[1].subs(vals))]
+        assert np.allclose(got, sign * np.array(true))
+
+
+def _closed_loop_smooth_and_converges():
+    from nlctrl_helpers.unicycle_sim import simulate_polar
+    from nlctrl_helpers.unicycle_steering import polar_closed_loop
+
+    z1 = sp.Symbol("z1", real=True)
+    for e in polar_closed_loop(gains=False).rhs:
+        assert z1 not in sp.denom(sp.together(e)).free_symbols
+    # started on the line where Vdot = 0 (z1 = z3 = 0, z2 = 1), z3 leaves it at once
+    tr = simulate_polar([0.0, 1.0, 0.0], 40.0)
+    assert tr.ok and tr["z3"][1] < 0
+    assert np.abs(tr.x[:, -1]).max() < 1e-6
