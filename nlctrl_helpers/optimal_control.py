@@ -40,6 +40,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import sympy as sp
 
+from ._blas_threads import single_blas_thread
 from ._validate import finite_array, finite_scalar
 from .linear_quadratic import _bounds_pair, _psd
 from .systems import SymbolicSystem
@@ -623,15 +624,16 @@ class FiniteHorizonProblem:
         bounds = [(None if np.isinf(a) else a, None if np.isinf(b) else b) for a, b in bounds]
         scipy_status, nit, multipliers = None, 0, np.zeros(0)
         try:
-            res = minimize(
-                cost,
-                z0,
-                jac=grad,
-                method="SLSQP",
-                bounds=bounds,
-                constraints=constraints,
-                options={"maxiter": max_iter, "ftol": tol},
-            )
+            with single_blas_thread():  # tiny subproblems: BLAS threads only cost time
+                res = minimize(
+                    cost,
+                    z0,
+                    jac=grad,
+                    method="SLSQP",
+                    bounds=bounds,
+                    constraints=constraints,
+                    options={"maxiter": max_iter, "ftol": tol},
+                )
             z = np.clip(res.x, np.tile(lo, T), np.tile(hi, T))
             scipy_status, nit = int(res.status), int(res.nit)
             multipliers = np.asarray(getattr(res, "multipliers", np.zeros(0)), dtype=float)

@@ -1,0 +1,24 @@
+import numpy as np
+import scipy.optimize  # noqa: F401  (loads scipy's OpenBLAS, as a solve does)
+
+from nlctrl_helpers._blas_threads import _openblas_controls, single_blas_thread
+
+
+def test_one_thread_inside_and_previous_setting_restored():
+    controls = _openblas_controls()
+    before = [get() for get, _ in controls]
+    with single_blas_thread():
+        assert all(get() == 1 for get, _ in controls)
+        assert np.allclose(np.eye(4) @ np.ones(4), 1.0)
+    assert [get() for get, _ in controls] == before
+
+
+def test_restored_after_an_exception():
+    controls = _openblas_controls()
+    before = [get() for get, _ in controls]
+    try:
+        with single_blas_thread():
+            raise RuntimeError("inside")
+    except RuntimeError:
+        pass
+    assert [get() for get, _ in controls] == before
