@@ -28,6 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._lti import lsim
 from ._validate import finite_array, finite_scalar
 from .cascade import CascadeGains, pid_for_bandwidth, vehicle_loop
 from .disturbances import VEHICLE, gust, sensor_noise, vehicle_plant, wind
@@ -214,9 +215,9 @@ def compare_architectures(
     Q = control.tf(
         [lag, 1.0], [finite_scalar(feedforward_tau, "feedforward_tau", low=0.0, low_open=True), 1.0]
     )
-    u_ff = -control.forced_response(Q, t, scenario.w_measured).outputs
+    u_ff = -lsim(Q, t, scenario.w_measured)[0]
     plant = vehicle_plant(mass, VEHICLE["drag"], actuator_lag)
-    p = control.forced_response(plant, t, np.vstack([u_ff, scenario.w])).outputs[0]
+    p = lsim(plant, t, np.vstack([u_ff, scenario.w]))[0]
     runs["feedforward only"] = ArchitectureRun("feedforward only", t, p, u_ff)
     designs = {
         "feedback only (PID)": ("single", pid, None),
@@ -226,6 +227,6 @@ def compare_architectures(
     }
     for name, (structure, gains, tau) in designs.items():
         loop = vehicle_loop(structure, gains, feedforward_tau=tau, **kw)
-        out = control.forced_response(loop, t, U).outputs
+        out = lsim(loop, t, U)
         runs[name] = ArchitectureRun(name, t, out[0], out[2])
     return runs

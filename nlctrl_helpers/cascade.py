@@ -205,54 +205,73 @@ def vehicle_loop(
     import control
 
     plant = vehicle_plant(mass, drag, actuator_lag)
-    blocks = [
-        plant,
-        control.summing_junction(inputs=["p", "n_p"], output="p_m", name="pos_sensor"),
-        control.summing_junction(inputs=["v", "n_v"], output="v_m", name="vel_sensor"),
-    ]
+    Ap, Bp, Cp = (np.asarray(m, dtype=float) for m in (plant.A, plant.B, plant.C))
+    n_p = Ap.shape[0]
+    # controller: inputs c = [r, p_m, v_m] -> u_fb, built by hand (interconnect is slow)
     if structure == "single":
         if not isinstance(gains, PIDGains):
             raise ValueError("a single loop needs PIDGains")
         if gains.ki <= 0:
             raise ValueError("the single loop needs ki > 0 (its reference enters via the integral)")
-        blocks.append(control.summing_junction(inputs=["r", "-p_m"], output="e_p", name="err"))
-        blocks.append(
-            control.tf2ss(
-                control.tf([gains.ki], [1.0, 0.0]), inputs="e_p", outputs="u_i", name="Ci"
-            )
-        )
-        blocks.append(control.tf2ss(_pd_tf(gains), inputs="p_m", outputs="u_pd", name="Cpd"))
-        blocks.append(control.summing_junction(inputs=["u_i", "-u_pd"], output="u_fb", name="sum"))
+        pd = control.ss(_pd_tf(gains))  # kp + kd s / (tf s + 1), acting on p_m
+        Ad, Bd, Cd, Dd = (np.asarray(m, dtype=float) for m in (pd.A, pd.B, pd.C, pd.D))
+        nd = Ad.shape[0]
+        Ak = np.zeros((1 + nd, 1 + nd))
+        Ak[1:, 1:] = Ad
+        Bk = np.zeros((1 + nd, 3))
+        Bk[0, :2] = [1.0, -1.0]  # integral of r - p_m
+        Bk[1:, 1] = Bd[:, 0]
+        Ck = np.hstack([[[gains.ki]], -Cd])
+        Dk = np.array([[0.0, -Dd[0, 0], 0.0]])
     elif structure == "cascade":
         if not isinstance(gains, CascadeGains):
             raise ValueError("a cascade needs CascadeGains")
-        blocks.append(control.summing_junction(inputs=["r", "-p_m"], output="e_p", name="err"))
-        blocks.append(
-            control.ss([], [], [], [[gains.kp]], inputs="e_p", outputs="v_ref", name="Co")
-        )
-        blocks.append(
-            control.summing_junction(inputs=["v_ref", "-v_m"], output="e_v", name="err_v")
-        )
-        blocks.append(
-            control.tf2ss(_pi_tf(gains.kv, gains.kiv), inputs="e_v", outputs="u_fb", name="Ci")
-        )
+        kv, kiv, kp = gains.kv, gains.kiv, gains.kp
+        e_v = np.array([[kp, -kp, -1.0]])  # v_ref - v_m with v_ref = kp (r - p_m)
+        if kiv > 0:
+            Ak, Bk, Ck = np.zeros((1, 1)), e_v, np.array([[kiv]])
+        else:
+            Ak, Bk, Ck = np.zeros((0, 0)), np.zeros((0, 3)), np.zeros((1, 0))
+        Dk = kv * e_v
     else:
         raise ValueError(f"structure must be 'single' or 'cascade', got {structure!r}")
-    if feedforward_tau is None:  # a zero block keeps the input w_m (and the shape) the same
-        blocks.append(control.ss([], [], [], [[0.0]], inputs="w_m", outputs="u_ff", name="FF"))
+    if feedforward_tau is None:
+        Af, Bf, Cf, Df = np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), np.zeros((1, 1))
     else:
         tau_f = finite_scalar(feedforward_tau, "feedforward_tau", low=0.0, high=10.0, low_open=True)
         lag = finite_scalar(design_lag, "design_lag", low=0.0, high=10.0)
-        Q = control.tf([lag, 1.0], [tau_f, 1.0])
-        blocks.append(control.tf2ss(-Q, inputs="w_m", outputs="u_ff", name="FF"))
-    blocks.append(control.summing_junction(inputs=["u_fb", "u_ff"], output="F_cmd", name="act_sum"))
-    return control.interconnect(
-        blocks,
-        inplist=["r", "w", "w_m", "n_p", "n_v"],
+        ff = control.ss(-control.tf([lag, 1.0], [tau_f, 1.0]))
+        Af, Bf, Cf, Df = (np.asarray(m, dtype=float) for m in (ff.A, ff.B, ff.C, ff.D))
+    nk, nf = Ak.shape[0], Af.shape[0]
+    # c = Cz xp + Dz inputs, inputs = [r, w, w_m, n_p, n_v]
+    Cz = np.vstack([np.zeros((1, n_p)), Cp])
+    Dz = np.zeros((3, 5))
+    Dz[0, 0], Dz[1, 3], Dz[2, 4] = 1.0, 1.0, 1.0
+    e_wm = np.zeros((1, 5))
+    e_wm[0, 2] = 1.0
+    e_w = np.zeros((1, 5))
+    e_w[0, 1] = 1.0
+    # u = F_cmd = Cu x + Du inputs, x = [xp, xk, xf]
+    Cu = np.hstack([Dk @ Cz, Ck, Cf])
+    Du = Dk @ Dz + Df @ e_wm
+    b_F, b_w = Bp[:, :1], Bp[:, 1:]
+    n = n_p + nk + nf
+    A = np.zeros((n, n))
+    A[:n_p, :n_p] = Ap
+    A[:n_p] += b_F @ Cu
+    A[n_p : n_p + nk, :n_p] = Bk @ Cz
+    A[n_p : n_p + nk, n_p : n_p + nk] = Ak
+    A[n_p + nk :, n_p + nk :] = Af
+    B = np.vstack([b_F @ Du + b_w @ e_w, Bk @ Dz, Bf @ e_wm])
+    C = np.vstack([np.hstack([Cp, np.zeros((2, nk + nf))]), Cu])
+    D = np.vstack([np.zeros((2, 5)), Du])
+    return control.ss(
+        A,
+        B,
+        C,
+        D,
         inputs=["r", "w", "w_m", "n_p", "n_v"],
-        outlist=["p", "v", "F_cmd"],
         outputs=["p", "v", "u"],
-        ignore_outputs=["v_m"] if structure == "single" else [],  # no speed sensor used
         name=f"{structure} loop",
     )
 

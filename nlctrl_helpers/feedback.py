@@ -31,6 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._lti import lsim
 from ._validate import finite_array, finite_scalar
 from .disturbances import VEHICLE, sensor_noise, vehicle_plant, wind
 
@@ -237,13 +238,11 @@ def simulate_loop(loop, t, r=None, w=None, n=None, label: str = "") -> LoopRespo
     >>> round(float(biased.v[-1]), 3), round(float(biased.y[-1]), 3)
     (0.8, 1.0)
     """
-    import control
-
     t = finite_array(t, "t", ndim=1)
     if t.size < 2 or np.any(np.diff(t) <= 0):
         raise ValueError("t must be a strictly increasing time grid with at least 2 points")
     U = np.vstack([_signal(r, t, "r"), _signal(w, t, "w"), _signal(n, t, "n")])
-    out = control.forced_response(loop, t, U).outputs
+    out = lsim(loop, t, U)
     return LoopResponse(t, out[0], out[1], out[2], U[0], label)
 
 

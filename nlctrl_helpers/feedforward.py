@@ -31,6 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 import sympy as sp
 
+from ._lti import lsim
 from ._validate import finite_array, finite_scalar
 
 __all__ = [
@@ -296,15 +297,15 @@ def feedforward_response(P_true, C, t, d, d_measured=None, *, Q=None, u_ff=None)
     if (Q is None) == (u_ff is None):
         raise ValueError("give exactly one of Q (a filter) or u_ff (a signal)")
     if u_ff is None:
-        u_ff = -control.forced_response(Q, t, dm).outputs
+        u_ff = -lsim(Q, t, dm)[0]
     else:
         u_ff = finite_array(u_ff, "u_ff", shape=t.shape)
-    x_ff = control.forced_response(P_true, t, u_ff).outputs + d
+    x_ff = lsim(P_true, t, u_ff)[0] + d
     L = control.series(C, P_true)
     S = control.feedback(control.tf([1.0], [1.0]), L)
     if np.any(np.asarray(S.poles()).real >= 0):
         raise ValueError("the feedback loop with C and P_true is unstable; choose another C")
-    x_fb = control.forced_response(S, t, d).outputs
-    x_ff_fb = control.forced_response(S, t, x_ff).outputs
-    u_fb = -control.forced_response(C, t, x_ff_fb).outputs
+    x_fb = lsim(S, t, d)[0]
+    x_ff_fb = lsim(S, t, x_ff)[0]
+    u_fb = -lsim(C, t, x_ff_fb)[0]
     return FeedforwardResponse(t, d, dm, u_ff, x_ff, x_fb, x_ff_fb, u_ff + u_fb)

@@ -331,6 +331,18 @@ class TrackingResult:
 
 
 def _linear_map(A, B):
+    key = (A.shape, B.shape, A.tobytes(), B.tobytes())
+    if key not in _MAPS:
+        if len(_MAPS) > 32:
+            _MAPS.clear()
+        _MAPS[key] = _build_linear_map(A, B)
+    return _MAPS[key]
+
+
+_MAPS: dict = {}
+
+
+def _build_linear_map(A, B):
     from .systems import SymbolicSystem
 
     n, m = B.shape

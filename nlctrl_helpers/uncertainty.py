@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._lti import lsim
 from ._validate import finite_array, finite_scalar
 
 __all__ = ["Family", "response_family"]
@@ -99,8 +100,6 @@ def response_family(
     >>> fam.stable.tolist(), round(float(fam.outputs[0, -1]), 3)  # 1 - exp(-3)
     ([True, False], 0.95)
     """
-    import control
-
     if not callable(build):
         raise ValueError("build must be a callable value -> control.StateSpace")
     values = finite_array(values, "values", ndim=1)
@@ -118,7 +117,7 @@ def response_family(
         U = np.zeros((sys.ninputs, t.size))
         U[input_index] = 1.0
         with np.errstate(over="ignore", invalid="ignore"):
-            y = np.array(control.forced_response(sys, t, U).outputs, dtype=float, ndmin=2)
+            y = lsim(sys, t, U)
         y = y[output_index].copy()
         bad = ~(np.abs(y) <= lim)
         if bad.any():

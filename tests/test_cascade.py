@@ -102,3 +102,64 @@ def test_without_lag_no_outer_gain_destabilises_a_p_inner_loop():
 def test_bad_arguments_raise(call, match):
     with pytest.raises(ValueError, match=match):
         call()
+
+
+def _reference_loop(structure, gains, feedforward_tau=None, lag=0.05):
+    """The same loop assembled by python-control's interconnect (independent of the hand build)."""
+    from nlctrl_helpers.disturbances import vehicle_plant
+
+    plant = vehicle_plant(2.0, 0.5, lag)
+    blocks = [
+        plant,
+        control.summing_junction(inputs=["p", "n_p"], output="p_m", name="ps"),
+        control.summing_junction(inputs=["v", "n_v"], output="v_m", name="vs"),
+        control.summing_junction(inputs=["r", "-p_m"], output="e_p", name="err"),
+    ]
+    if structure == "single":
+        s = control.tf("s")
+        pd = gains.kp + gains.kd * s / (gains.tf * s + 1)
+        blocks += [
+            control.tf2ss(control.tf([gains.ki], [1.0, 0.0]), inputs="e_p", outputs="u_i"),
+            control.tf2ss(control.tf(pd), inputs="p_m", outputs="u_pd"),
+            control.summing_junction(inputs=["u_i", "-u_pd"], output="u_fb"),
+        ]
+    else:
+        blocks += [
+            control.ss([], [], [], [[gains.kp]], inputs="e_p", outputs="v_ref"),
+            control.summing_junction(inputs=["v_ref", "-v_m"], output="e_v"),
+            control.tf2ss(
+                control.tf([gains.kv, gains.kiv], [1.0, 0.0]), inputs="e_v", outputs="u_fb"
+            ),
+        ]
+    Q = control.tf([lag, 1.0], [feedforward_tau, 1.0]) if feedforward_tau else control.tf(0, 1)
+    blocks += [
+        control.tf2ss(-Q, inputs="w_m", outputs="u_ff"),
+        control.summing_junction(inputs=["u_fb", "u_ff"], output="F_cmd"),
+    ]
+    return control.interconnect(
+        blocks,
+        inplist=["r", "w", "w_m", "n_p", "n_v"],
+        outlist=["p", "v", "F_cmd"],
+        ignore_outputs=["v_m"] if structure == "single" else [],
+    )
+
+
+@pytest.mark.parametrize(
+    "structure, gains, tau",
+    [
+        ("single", pid_for_bandwidth(5.0), None),
+        ("single", pid_for_bandwidth(3.0), 0.02),
+        ("cascade", CascadeGains(50.0, 100.0, 2.0), None),
+        ("cascade", CascadeGains(20.0, 40.0, 6.0), 0.05),
+    ],
+)
+def test_hand_built_loop_matches_interconnect(structure, gains, tau):
+    mine = vehicle_loop(structure, gains, feedforward_tau=tau)
+    ref = _reference_loop(structure, gains, tau)
+    for w in (0.3, 2.0, 15.0):
+        assert np.allclose(mine(1j * w), ref(1j * w), rtol=1e-9, atol=1e-12)
+    assert np.allclose(
+        np.sort_complex(np.linalg.eigvals(mine.A)),
+        np.sort_complex(np.linalg.eigvals(ref.A)),
+        atol=1e-8,
+    )
