@@ -40,11 +40,24 @@ def test_closed_loop_factor_by_hand():
     assert "open loop" in nb02.check_closed_loop_factor(1.2).hint
 
 
-def test_min_horizon_is_seven_and_neighbours_get_hints():
-    assert nb02.check_min_horizon(7).passed
-    assert "still above 1" in nb02.check_min_horizon(6).hint
-    assert "shorter" in nb02.check_min_horizon(8).hint
-    assert not nb02.check_min_horizon(7.5).passed
+def test_min_horizon_for_r_1_and_neighbours_get_hints():
+    # independent: the closed loop A - B K0(T) of the Riccati recursion, written out here
+    A = np.array([[1.0, 0.1], [1.0, 0.99]])
+    B = np.array([[0.0], [0.1]])
+    radii = []
+    for T in range(1, 31):
+        P = np.zeros((2, 2))
+        for _ in range(T):
+            K = np.linalg.solve(1.0 + B.T @ P @ B, B.T @ P @ A)
+            P = np.eye(2) + A.T @ P @ (A - B @ K)
+        radii.append(np.max(np.abs(np.linalg.eigvals(A - B @ K))))
+    t_min = 1 + int(np.argmax(np.array(radii) < 1))
+    assert t_min == 11 and nb02.MIN_HORIZON_R == 1.0
+    assert nb02.check_min_horizon(t_min).passed
+    assert "still above 1" in nb02.check_min_horizon(t_min - 1).hint
+    assert "shorter" in nb02.check_min_horizon(t_min + 1).hint
+    assert not nb02.check_min_horizon(7).passed  # the answer for R = 0.1, shown in the notebook
+    assert not nb02.check_min_horizon(t_min + 0.5).passed
 
 
 def test_cost_function_check_and_the_printed_alignment_hint():
@@ -68,6 +81,6 @@ def test_answers_are_never_shown():
     ]
     for text in texts:
         assert "1.0909" not in text and "12/11" not in text
-    assert "7" not in str(nb02.check_min_horizon(3)).replace("1.7", "")
+    assert "11" not in str(nb02.check_min_horizon(3))
     factor = 1.2 - 1.2 / 11
     assert np.isclose(factor, 12 / 11)

@@ -7,7 +7,8 @@ are never shown. A check is built on its first call, so importing this module co
 1. :func:`check_closed_loop_factor` - scalar receding horizon by hand: the closed-loop
    factor of ``x+ = 1.2 x + u`` under MPC with ``T = 2``, ``g = x^2 + 10 u^2``.
 2. :func:`check_min_horizon` - the shortest horizon that stabilises the pendulum without a
-   terminal cost (``Q = I``, ``R = 0.1``).
+   terminal cost, for the heavier input weight ``R = 1`` (``Q = I``; the notebook shows
+   ``R = 0.1``).
 3. :func:`check_horizon_cost` - write the cost ``J(x0, U)`` with the right index alignment.
 4. :func:`check_printed_cost_effect` - what the input weight does under the cost as printed.
 
@@ -26,6 +27,7 @@ import numpy as np
 from nlctrl_helpers.checks import make_choice_check, make_function_check, make_number_check
 
 __all__ = [
+    "MIN_HORIZON_R",
     "PRINTED_COST_OPTIONS",
     "check_closed_loop_factor",
     "check_horizon_cost",
@@ -42,6 +44,9 @@ PRINTED_COST_OPTIONS = (
 )
 
 _A, _B, _R = 1.2, 1.0, 10.0  # exercise 1
+
+#: Input weight of exercise 2.
+MIN_HORIZON_R = 1.0
 
 
 @cache
@@ -98,7 +103,7 @@ def _min_horizon():
 
     A, B = inverted_pendulum().linearize([0.0, 0.0])
     horizons = list(range(1, 61))
-    rho = horizon_stability(A, B, np.eye(2), 0.1, horizons)
+    rho = horizon_stability(A, B, np.eye(2), MIN_HORIZON_R, horizons)
     return horizons[int(np.argmax(rho < 1))]
 
 
@@ -112,15 +117,15 @@ def _horizon_check():
             (t_min + 1, "That horizon stabilises, but so does a shorter one."),
         ],
         name="your horizon",
-        hint="Compute horizon_stability(A, B, Q, R, range(1, 21)) for the linearised pendulum "
-        "and look for the first spectral radius below 1.",
+        hint="Compute horizon_stability(A, B, Q, R, range(1, 31)) with R = 1 for the "
+        "linearised pendulum and look for the first spectral radius below 1.",
         rtol=1e-9,
         atol=1e-9,
     )
 
 
 def check_min_horizon(answer):
-    """Check the shortest stabilising horizon without terminal cost (exercise 2).
+    """Check the shortest stabilising horizon without terminal cost, for R = 1 (exercise 2).
 
     Parameters
     ----------
