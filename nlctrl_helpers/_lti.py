@@ -21,7 +21,7 @@ def lsim(sys, t, U) -> np.ndarray:
     >>> import control
     >>> t = np.linspace(0.0, 1.0, 11)
     >>> y = lsim(control.tf([1.0], [1.0, 1.0]), t, np.ones_like(t))
-    >>> round(float(y[0, -1]), 10) == round(1 - np.exp(-1.0), 10)
+    >>> bool(abs(y[0, -1] - (1 - np.exp(-1.0))) < 1e-12)
     True
     """
     import control
