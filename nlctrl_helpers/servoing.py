@@ -41,6 +41,7 @@ __all__ = [
     "range_projector",
     "notes_best_gamma",
     "linear_feature_model",
+    "iterate_linear_model",
     "stable_gamma_limit",
     "noise_floor",
     "ServoRun",
@@ -268,6 +269,35 @@ def linear_feature_model(L, *, gamma_high: float = 2.5):
     )
 
 
+def iterate_linear_model(L, e0, gamma: float, n_steps: int, *, escape_norm: float = 1e3):
+    """Iterate ``e[k+1] = (I - gamma L L^+) e[k]`` with numpy (as :func:`linear_feature_model`).
+
+    A fast path for live panels; it stops (NaN afterwards) once ``|e|`` passes ``escape_norm``.
+
+    Returns
+    -------
+    numpy.ndarray, shape (2N, n_steps + 1)
+
+    Examples
+    --------
+    >>> iterate_linear_model(np.eye(6), np.ones(6), 1.5, 2)[0].tolist()
+    [1.0, -0.5, 0.25]
+    """
+    L, e = _matrix_and_error(L, e0)
+    gamma = check_gamma(gamma, allow_unstable=True)
+    if not (isinstance(n_steps, int | np.integer) and n_steps >= 1):
+        raise ValueError(f"n_steps must be an integer >= 1, got {n_steps!r}")
+    M = np.eye(L.shape[0]) - gamma * range_projector(L)
+    out = np.full((L.shape[0], n_steps + 1), np.nan)
+    out[:, 0] = e
+    for k in range(n_steps):
+        e = M @ e
+        if not np.linalg.norm(e) <= escape_norm:
+            break
+        out[:, k + 1] = e
+    return out
+
+
 def stable_gamma_limit(range_scale: float) -> float:
     """Largest stable gain of the linear model when every range estimate is ``range_scale * r``.
 
@@ -447,14 +477,22 @@ def _predicted_V(gains, P_hat, s_star, direction, wrap, min_range) -> np.ndarray
 
 
 def _lookahead_gamma(P_hat, s_star, direction, wrap, gamma_max, min_range) -> float:
-    """Gain in (0, gamma_max] minimising the predicted V: a coarse grid, then a fine one."""
+    """Gain in (0, gamma_max] minimising the predicted V: a coarse grid, then a fine one.
+
+    Ties (e.g. once ``e = 0``) go to the linear optimum ``min(1, gamma_max)``.
+    """
     coarse = np.linspace(gamma_max / 24, gamma_max, 24)
     V = _predicted_V(coarse, P_hat, s_star, direction, wrap, min_range)
     best = coarse[int(np.argmin(V))]
     h = gamma_max / 24
     fine = np.clip(np.linspace(best - h, best + h, 21), gamma_max / 240, gamma_max)
     V = _predicted_V(fine, P_hat, s_star, direction, wrap, min_range)
-    return float(fine[int(np.argmin(V))])
+    best = int(np.argmin(V))
+    g_one = min(1.0, gamma_max)  # the linear model's optimum: keep it unless beaten clearly
+    V_one = _predicted_V(np.array([g_one]), P_hat, s_star, direction, wrap, min_range)[0]
+    if not V[best] < V_one * (1.0 - 1e-6) - 1e-20:  # rounding noise near e = 0 is no reason
+        return float(g_one)
+    return float(fine[best])
 
 
 def simulate_servo(
