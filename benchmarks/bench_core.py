@@ -44,6 +44,9 @@ def main():
     simulate(pendulum, [1.0, 0.0], 5.0)  # build the lambdified functions once
     X0 = np.random.default_rng(0).uniform(-3, 3, (2, 400))
     simulate_batch(pendulum, X0, 5.0)
+    xi, eta = sp.symbols("xi eta")
+    blowup = SymbolicSystem([xi, eta], [xi**4 + sp.sin(xi) + eta, -eta])
+    simulate_batch(blowup, X0, 0.1)
     rows = [
         ("cold import nlctrl_helpers", *cold_import(), 1.0),
         (

@@ -39,6 +39,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import integrate
 
+from ._batch_rk import integrate_batch
 from ._validate import finite_array, finite_scalar
 from .systems import SymbolicSystem
 
@@ -201,6 +202,10 @@ class _RunResult:
     t_escape: np.ndarray  # (m,)
     nfev: int
     nsteps: int
+    # set when status == "handoff": where the shared-step solve stopped
+    t_stop: float = 0.0
+    y_stop: np.ndarray | None = None
+    next_idx: int = 0
 
 
 def _integrate(
@@ -216,8 +221,14 @@ def _integrate(
     max_wall: float,
     jac=None,
     max_step: float = np.inf,
+    handoff: bool = False,
 ) -> _RunResult:
     """Integrate ``dy/dt = fun(t, y)`` for y of shape (n, m), step by step.
+
+    With ``handoff=True`` (batches), the solve stops with status ``"handoff"``
+    as soon as some run starts to blow up (the shared step size collapses while
+    a run's norm has grown tenfold), so the caller can finish with one step
+    size per run.
 
     ``fun`` receives y of shape (n,) when m == 1 (the fast scalar path) and
     (n, m) otherwise.
@@ -276,6 +287,8 @@ def _integrate(
     next_idx = 1
     nsteps = 0
     t_reached = t_eval[0]
+    h_ref = 0.0
+    stop_state = None
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
         solver = make_solver(t_eval[0], y0)
         try:
@@ -283,6 +296,10 @@ def _integrate(
                 t_old = solver.t
                 y_old = solver.y.reshape(n, m).copy()
                 step_msg = solver.step()
+                if solver.status == "failed" and handoff:
+                    status, message = "handoff", "step size collapsed"
+                    stop_state = (t_old, y_old)
+                    break
                 if solver.status == "failed":
                     growth = np.abs(y_old).max(axis=0) / (1.0 + norm0)
                     culprit = ~frozen & (growth >= 100.0)
@@ -310,6 +327,15 @@ def _integrate(
                     y_out[:, :, next_idx:stop] = vals
                     next_idx = stop
                 t_reached = t_now
+                if handoff:
+                    h_now = abs(t_now - t_old)
+                    h_ref = max(h_ref, h_now)
+                    if h_now < 1e-4 * h_ref:
+                        grown = np.abs(y_now).max(axis=0) >= 10.0 * (1.0 + norm0)
+                        if (grown & ~frozen).any():
+                            status, message = "handoff", "a run is blowing up"
+                            stop_state = (t_now, y_now.copy())
+                            break
                 newly = ~frozen & ~(np.abs(y_now).max(axis=0) <= escape_norm)
                 if newly.any():
                     t_escape[newly] = t_now
@@ -322,6 +348,20 @@ def _integrate(
                     raise _Budget(f"wall-clock budget of {max_wall:g} s ran out")
         except _Budget as exc:
             status, message = "budget", f"{exc} at t={t_reached:.6g}"
+    if status == "handoff":
+        t_stop, y_stop = stop_state
+        return _RunResult(
+            t_eval,
+            y_out,
+            status,
+            message,
+            t_escape,
+            counter["nfev"],
+            nsteps,
+            t_stop=float(t_stop),
+            y_stop=np.asarray(y_stop, float).reshape(n, m),
+            next_idx=next_idx,
+        )
     # NaN after the escape time (the frozen values are not a solution)
     for j in np.flatnonzero(frozen):
         y_out[:, j, t_eval > t_escape[j]] = np.nan
@@ -335,6 +375,34 @@ def _integrate(
             f"t={np.nanmin(t_escape):.6g}"
         )
     return _RunResult(t_eval, y_out, status, message, t_escape, counter["nfev"], nsteps)
+
+
+def _finish_per_run(fun, res: _RunResult, t_eval, remaining_wall: float, common) -> _RunResult:
+    """Continue a handed-over batch with one step size per run (see ``simulate_batch``)."""
+    live = np.isnan(res.t_escape)
+    cols = np.flatnonzero(live)
+    rest = t_eval[res.next_idx :]
+    grid = np.concatenate([[res.t_stop], rest])
+    y_out = res.y.copy()
+
+    def sub(tt, yy, idx):
+        return fun(tt, yy, cols[idx])
+
+    y2, status, message, t_esc2, nfev, iters = integrate_batch(
+        sub, res.y_stop[:, cols], grid, max_wall=max(remaining_wall, 0.01), **common
+    )
+    y_out[:, cols, res.next_idx :] = y2[:, :, 1:]
+    t_escape = res.t_escape.copy()
+    t_escape[cols] = t_esc2
+    for j in np.flatnonzero(~live):
+        y_out[:, j, t_eval > t_escape[j]] = np.nan
+    if status == "ok" and (~np.isnan(t_escape)).any():
+        status = "escaped"
+        message = (
+            f"{int((~np.isnan(t_escape)).sum())} of {t_escape.size} run(s) escaped; first at "
+            f"t={np.nanmin(t_escape):.6g}"
+        )
+    return _RunResult(t_eval, y_out, status, message, t_escape, res.nfev + nfev, res.nsteps + iters)
 
 
 def _evaluate_outputs(system, t, x, u_const, u_fn, pvals):
@@ -507,7 +575,7 @@ def simulate_batch(
     params: Mapping[str, float] | None = None,
     *,
     u=None,
-    method: str = "DOP853",
+    method: str = "auto",
     rtol: float = 1e-6,
     atol: float = 1e-8,
     escape_norm: float = 1e6,
@@ -516,11 +584,21 @@ def simulate_batch(
     max_step: float = np.inf,
     n_points: int = 201,
 ) -> Trajectory:
-    """Simulate many initial states at once, in one stacked vectorised solve.
+    """Simulate many initial states at once, vectorised over the batch.
 
-    All runs share the solver's step sizes (the step is set by the hardest
-    run). A run that passes ``escape_norm`` is frozen and marked escaped; the
-    others go on.
+    The ``method`` chooses how:
+
+    ``"auto"`` (default)
+        scipy's RK45 on the stacked batch with one shared step size (fastest for
+        smooth batches), handing over to ``"DP45"`` from the current state as
+        soon as some run starts to blow up.
+    ``"DP45"``
+        Dormand-Prince 5(4) (scipy's RK45 tableau) with **one adaptive step size
+        per run**, all runs advanced together with numpy: a run that escapes
+        stops on its own and does not slow the others down.
+    ``"RK45"``, ``"DOP853"``, ...
+        a scipy method on the stacked batch with one shared step size, set by the
+        hardest run (slow when runs escape).
 
     Parameters
     ----------
@@ -549,7 +627,14 @@ def simulate_batch(
     ([False, False, True], 'escaped')
     """
     _require_kind(system, "continuous", "simulate_batch")
-    _check_common(method, rtol, atol, escape_norm, max_steps, max_wall)
+    _check_common(
+        "RK45" if method in ("DP45", "auto") else method,
+        rtol,
+        atol,
+        escape_norm,
+        max_steps,
+        max_wall,
+    )
     X0 = finite_array(X0, "X0", ndim=2)
     if X0.shape[0] != system.n_states:
         raise ValueError(
@@ -573,18 +658,36 @@ def simulate_batch(
     pvals = system.resolve_params(params)
     g = system.numeric_rhs().bind(u_const, pvals)
     start = _time.perf_counter()
-    res = _integrate(
-        g,
-        X0,
-        t_eval,
-        method=method,
-        rtol=rtol,
-        atol=atol,
-        escape_norm=escape_norm,
-        max_steps=max_steps,
-        max_wall=max_wall,
-        max_step=max_step,
+    if u_const is not None and np.ndim(u_const) == 2:
+        raw, u_rows = system.numeric_rhs()._fn, np.asarray(u_const)
+
+        def fun(tt, yy, cols):
+            return np.array(np.broadcast_arrays(*raw(tt, *yy, *u_rows[:, cols], *pvals)))
+
+    else:
+
+        def fun(tt, yy, cols):
+            return g(tt, yy)
+
+    common = dict(
+        rtol=rtol, atol=atol, escape_norm=escape_norm, max_steps=max_steps, max_step=max_step
     )
+    if method == "DP45":
+        res = _RunResult(t_eval, *integrate_batch(fun, X0, t_eval, max_wall=max_wall, **common))
+    else:
+        res = _integrate(
+            g,
+            X0,
+            t_eval,
+            method="RK45" if method == "auto" else method,
+            max_wall=max_wall,
+            handoff=method == "auto",
+            **common,
+        )
+        if res.status == "handoff":
+            res = _finish_per_run(
+                fun, res, t_eval, max_wall - (_time.perf_counter() - start), common
+            )
     escaped = ~np.isnan(res.t_escape)
     outputs = {}
     if system.outputs and (u_const is None or np.ndim(u_const) == 1):

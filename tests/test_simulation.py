@@ -165,3 +165,38 @@ def test_iterate_map_single_and_batch_with_escape():
 def test_bad_input_is_rejected_with_a_clear_message(call, match):
     with pytest.raises(ValueError, match=match):
         call(oscillator())
+
+
+@pytest.mark.parametrize("method", ["auto", "DP45"])
+def test_batch_with_many_finite_escapes_stays_fast_and_exact(method):
+    # half of these runs blow up (xi^4): per-run step sizes keep the others cheap
+    toy = SymbolicSystem([xi, eta], [xi**4 + sp.sin(xi) + eta, -eta])
+    X0 = np.random.default_rng(3).uniform(-2, 2, (2, 120))
+    tr = simulate_batch(toy, X0, 3.0, method=method)
+    assert tr.status == "escaped"
+    assert tr.nsteps < 2000  # the shared-step solve needs tens of thousands here
+    for j in np.flatnonzero(tr.escaped)[:3]:
+        single = simulate(toy, X0[:, j], 3.0)
+        assert single.status == "escaped"
+        assert tr.t_escape[j] == pytest.approx(single.t_escape, rel=1e-3)
+    for j in np.flatnonzero(~tr.escaped)[:3]:
+        single = simulate(toy, X0[:, j], 3.0, n_points=201)
+        assert single.ok
+        assert np.allclose(tr.x[:, j], single.x, atol=1e-4)
+
+
+def test_dp45_matches_scipy_rk45_on_a_smooth_batch():
+    X0 = np.random.default_rng(4).uniform(-2, 2, (2, 50))
+    a_ = simulate_batch(oscillator(), X0, 4.0, method="DP45")
+    b_ = simulate_batch(oscillator(), X0, 4.0, method="RK45", rtol=1e-10, atol=1e-12)
+    assert a_.ok and b_.ok
+    assert np.max(np.abs(a_.x - b_.x)) < 1e-5
+
+
+def test_dp45_per_run_inputs_and_budget():
+    plant = SymbolicSystem([x], [-x + u], inputs=[u])
+    tr = simulate_batch(plant, [[0.0, 0.0, 0.0]], 2.0, u=[[1.0, 2.0, 3.0]], method="DP45")
+    assert np.allclose(tr.x[0, :, -1], np.array([1.0, 2.0, 3.0]) * (1 - np.exp(-2.0)), atol=1e-6)
+    stiff = SymbolicSystem([x, y], [y, -1e4 * x - 1e2 * y])
+    tb = simulate_batch(stiff, np.ones((2, 3)), 100.0, method="DP45", max_steps=20)
+    assert tb.status == "budget" and "step budget" in tb.message
