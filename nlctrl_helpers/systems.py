@@ -218,11 +218,18 @@ class SymbolicSystem:
                 f"rhs/outputs use symbols that are neither states, inputs, parameters nor time: "
                 f"{names}{hint}; declare them as Parameter(...) or substitute values"
             )
-        clash = (set(self.states) & set(self.inputs)) | (
-            (set(self.states) | set(self.inputs)) & {p.symbol for p in params}
-        )
+        roles = [set(self.states), set(self.inputs), {p.symbol for p in params}, {time}]
+        clash = set()
+        for i, a in enumerate(roles):
+            for b in roles[i + 1 :]:
+                clash |= a & b
+        names = [str(sym) for role in roles for sym in role]
+        clash |= {sp.Symbol(n) for n in names if names.count(n) > 1}
         if clash:
-            raise ValueError(f"a symbol is used in two roles: {sorted(map(str, clash))}")
+            raise ValueError(
+                f"a name is used in two roles (states, inputs, parameters, time "
+                f"{time}): {sorted(map(str, clash))}; rename one of them"
+            )
 
     # ------------------------------------------------------------------ basics
     def __repr__(self) -> str:

@@ -138,3 +138,10 @@ def test_states_named_like_cse_temporaries_evaluate_correctly():
     assert np.allclose(f(0.0, [1.0, 0.0]), [-1.0, 0.0])
     assert np.allclose(f(0.0, np.array([[1.0], [0.0]]))[:, 0], [-1.0, 0.0])
     assert np.allclose(f(0.0, [1.0, 2.0]), [(1.0 + 32.0) / 5.0, 4.0 * 3.0 / 5.0])
+
+
+def test_parameter_named_like_the_time_symbol_is_rejected():
+    with pytest.raises(ValueError, match=r"two roles.*\['k'\]"):
+        SymbolicSystem([x], [-k * x], params=[Parameter(k, 1.0, 0.0, 2.0)], kind="discrete")
+    with pytest.raises(ValueError, match=r"two roles.*\['x'\]"):
+        SymbolicSystem([x], [x], inputs=[sp.Symbol("x", real=True)])
