@@ -907,6 +907,9 @@ def iterate_map(
         raise ValueError("a callable u is only supported for a single initial state")
     nf = system.numeric_rhs()
     g = nf.bind(u_const, pvals) if u_fn is None else None
+    # with a callable input: bind the parameters once, pass u per step (scalar fast path)
+    step_fn = nf._fn_scalar if nf._fn_scalar is not None else nf._fn
+    pfloat = [float(v) for v in pvals]
     out = np.full((system.n_states, m, n_steps + 1), np.nan)
     out[:, :, 0] = X
     escaped = np.zeros(m, dtype=bool)
@@ -923,7 +926,7 @@ def iterate_map(
             uk = finite_array(u_fn(k, X[:, 0].copy()), "u(k, x)", shape=(system.n_inputs,))
             us.append(uk)
             with np.errstate(over="ignore", invalid="ignore"):
-                nxt = nf.bind(uk, pvals)(k, X)
+                nxt = np.asarray(step_fn(float(k), *X[:, 0].tolist(), *uk.tolist(), *pfloat), float)
         nxt = np.asarray(nxt, float).reshape(X.shape)
         nxt[:, escaped] = np.nan
         with np.errstate(invalid="ignore"):
