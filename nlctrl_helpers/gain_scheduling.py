@@ -336,8 +336,15 @@ def tracking_rms(trajectory) -> float:
     return float(np.sqrt(np.mean(e**2))) if e.size else float("nan")
 
 
+_FLIGHTS: dict = {}
+
+
 def fly(mode: str = "interpolate", fixed_at: float = 2.0, params: dict | None = None, **kwargs):
     """Simulate the manoeuvre for 20 s with one scheduling mode (picture accuracy).
+
+    Results are memoised: the same arguments return the same
+    :class:`~nlctrl_helpers.simulation.Trajectory` object (treat it as read-only),
+    so a panel showing a case already computed redraws at once.
 
     Parameters
     ----------
@@ -358,11 +365,16 @@ def fly(mode: str = "interpolate", fixed_at: float = 2.0, params: dict | None = 
     Examples
     --------
     >>> tr = fly("fixed", 2.0)  # low-speed gains: unstable once the aircraft is fast
-    >>> tr.status
-    'escaped'
+    >>> tr.status, fly("fixed", 2.0) is tr
+    ('escaped', True)
     """
     from .simulation import simulate
 
-    system = scheduled_pitch_system(mode, fixed_at=fixed_at)
+    system = scheduled_pitch_system(mode, fixed_at=float(fixed_at) if mode == "fixed" else 2.0)
     options = {"rtol": 1e-6, "atol": 1e-8, "escape_norm": 1e3, "n_points": 401, **kwargs}
-    return simulate(system, initial_state(system, params), 20.0, params, **options)
+    key = (mode, float(fixed_at), system.resolve_params(params), tuple(sorted(options.items())))
+    if key not in _FLIGHTS:
+        if len(_FLIGHTS) > 64:
+            _FLIGHTS.clear()
+        _FLIGHTS[key] = simulate(system, initial_state(system, params), 20.0, params, **options)
+    return _FLIGHTS[key]

@@ -218,6 +218,7 @@ def floquet_multiplier(gamma, amplitude=1.0, omega=1.0) -> float:
         rtol=1e-10,
         atol=1e-12,
         n_points=2,
+        max_wall=60.0,
     )
     monodromy = tr.x[:, :, -1]
     return float(np.max(np.abs(np.linalg.eigvals(monodromy))))
@@ -312,7 +313,7 @@ def classify_run(
         rtol=1e-7,
         atol=1e-9,
         n_points=n_points,
-        max_wall=30.0,
+        max_wall=60.0,
     )
     if tr.status == "escaped":
         return RunClass("escaped", float("inf"), tr)
