@@ -154,16 +154,17 @@ def main(repeat: int) -> None:
                 panel.fig.canvas._handle_set_device_pixel_ratio(2)
                 panel.fig.canvas.draw()
                 label += ", HiDPI x2"
-        totals, updates, draws = [], [], []
+        totals, updates, draws, cpu = [], [], [], []
         for i in range(repeat):
-            start = time.perf_counter()
+            start, start_cpu = time.perf_counter(), time.process_time()
             panel.set(**sweep(i))
             totals.append(time.perf_counter() - start)
+            cpu.append(time.process_time() - start_cpu)
             updates.append(panel.last_timing["update"])
             draws.append(panel.last_timing["draw"])
             assert panel.ok, panel.status
         assert panel.full_draws <= 2, "fixed limits: only the first draws are full"
-        e2e.append((label, stats(updates), stats(draws), stats(totals)))
+        e2e.append((label, stats(updates), stats(draws), stats(totals), stats(cpu)))
         panel.close()
 
     print(f"nlctrl panel benchmark  (python {platform.python_version()}, "
@@ -172,13 +173,15 @@ def main(repeat: int) -> None:
     for name, med, p90 in rows:
         print(f"{name:58s} {med:10.2f} {p90:8.2f}")
     print(f"\nPanel.set() end to end, simulate = {sim_name}")
-    print(f"{'backend':36s} {'update cb':>14s} {'draw+send':>14s} {'total':>14s}")
-    print(f"{'':36s} {'(median/p90)':>14s} {'(median/p90)':>14s} {'(median/p90)':>14s}")
-    for label, upd, drw, tot in e2e:
-        cells = [f"{m:6.1f}/{p:5.1f}" for m, p in (upd, drw, tot)]
-        ok = "ok" if tot[0] <= TARGET_MS else "OVER"
-        print(f"{label:36s} {cells[0]:>14s} {cells[1]:>14s} {cells[2]:>14s}  {ok}")
-    print(f"\ntarget: total median <= {TARGET_MS:.0f} ms per update")
+    heads = ("update cb", "draw+send", "total", "total CPU")
+    print(f"{'backend':36s}" + "".join(f" {h:>14s}" for h in heads))
+    print(f"{'':36s}" + f" {'(median/p90)':>14s}" * len(heads))
+    for label, *cols in e2e:
+        cells = "".join(f" {f'{m:6.1f}/{p:5.1f}':>14s}" for m, p in cols)
+        ok = "ok" if cols[2][0] <= TARGET_MS else "OVER"
+        print(f"{label:36s}{cells}  {ok}")
+    print(f"\ntarget: total median <= {TARGET_MS:.0f} ms per update (wall clock); 'total CPU' is")
+    print("the process CPU time, less distorted when other jobs share the machine")
 
 
 if __name__ == "__main__":
