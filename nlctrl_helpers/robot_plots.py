@@ -28,6 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from matplotlib.axes import Axes
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Polygon
@@ -336,7 +337,7 @@ def robot_animation(
     *,
     n_frames: int = 30,
     size: float | None = None,
-    figsize=(4.0, 4.0),
+    figsize=None,
     dpi: float = 72,
     interval: float = 100,
 ):
@@ -358,8 +359,10 @@ def robot_animation(
         Number of frames, 2..200.
     size : float, optional
         Robot size [m]; by default 8% of the start distance.
-    figsize, dpi : optional
-        Figure size and resolution.
+    figsize : tuple, optional
+        Figure size in inches; by default 4.5 wide, as high as the path needs.
+    dpi : float, optional
+        Resolution.
     interval : float, optional
         Milliseconds between frames.
 
@@ -388,18 +391,38 @@ def robot_animation(
     times = np.linspace(t[0], t[-1], n_frames)
     frames = np.vstack([np.interp(times, t, p[i]) for i in range(3)])
 
-    fig = Figure(figsize=figsize, dpi=dpi, layout="constrained")
-    ax = fig.add_subplot()
-    ax.plot(p[0], p[1], color="tab:blue", lw=1, alpha=0.5)
-    draw_goal(ax, size=1.5 * size)
+    # The static picture (axes, ticks, labels, the whole path, the goal) is drawn once and
+    # pasted into every frame as a pixel image: rendering tick labels anew for each frame
+    # would cost most of the time.
+    pad = 2 * size
+    xlim = (min(p[0].min(), 0) - pad, max(p[0].max(), 0) + pad)
+    ylim = (min(p[1].min(), 0) - pad, max(p[1].max(), 0) + pad)
+    if figsize is None:  # fit the figure to the path's aspect ratio
+        ratio = (ylim[1] - ylim[0]) / (xlim[1] - xlim[0])
+        figsize = (4.5, float(np.clip(3.6 * ratio + 1.0, 2.2, 5.5)))
+    fig_static = Figure(figsize=figsize, dpi=dpi, layout="constrained")
+    ax_s = fig_static.add_subplot()
+    ax_s.plot(p[0], p[1], color="tab:blue", lw=1, alpha=0.5)
+    draw_goal(ax_s, size=1.5 * size)
+    ax_s.set_xlim(*xlim)
+    ax_s.set_ylim(*ylim)
+    ax_s.set_aspect("equal", adjustable="box")
+    ax_s.set(xlabel="x [m]", ylabel="y [m]", title="robot driving to the goal")
+    ax_s.grid(True, alpha=0.3)
+    canvas = FigureCanvasAgg(fig_static)
+    canvas.draw()
+    background = np.asarray(canvas.buffer_rgba()).copy()
+
+    fig = Figure(figsize=figsize, dpi=dpi)
+    fig.figimage(background, origin="upper", zorder=-1)
+    ax = fig.add_axes(ax_s.get_position())
+    ax.patch.set_alpha(0.0)
+    ax.set(xlim=ax_s.get_xlim(), ylim=ax_s.get_ylim())
+    ax.set_axis_off()
     (trail,) = ax.plot([], [], color="tab:blue", lw=2)
     body = Polygon(robot_outline(frames[:, 0], size), closed=True, fc="tab:orange", ec="k")
     ax.add_patch(body)
     label = ax.text(0.02, 0.95, "", transform=ax.transAxes, va="top")
-    pad = 2 * size
-    ax.set_xlim(min(p[0].min(), 0) - pad, max(p[0].max(), 0) + pad)
-    ax.set_ylim(min(p[1].min(), 0) - pad, max(p[1].max(), 0) + pad)
-    _plane_axes(ax, "robot driving to the goal")
 
     def draw(i):
         body.set_xy(robot_outline(frames[:, i], size))

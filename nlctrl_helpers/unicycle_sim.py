@@ -39,6 +39,7 @@ __all__ = [
     "arc_step",
     "cartesian_closed_loop",
     "lyapunov_along",
+    "path_gap",
     "pose_error",
     "simulate_polar",
     "simulate_robot",
@@ -455,3 +456,40 @@ def pose_error(pose) -> tuple:
     if np.ndim(dist) == 0:
         return float(dist), float(head)
     return dist, head
+
+
+def path_gap(path, reference) -> float:
+    """Largest distance from the points of ``path`` to the polyline ``reference`` [m].
+
+    Used to check that two runs drive along the same curve at different speeds
+    (e.g. with scaled input limits). Non-finite columns are ignored.
+
+    Parameters
+    ----------
+    path, reference : array_like, shape (2, N) or (3, N)
+        Positions (a heading row is ignored).
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> line = np.array([[0.0, 2.0], [0.0, 0.0]])
+    >>> path_gap(np.array([[0.5, 1.5], [0.1, -0.2]]), line)
+    0.2
+    """
+    a = finite_array(np.asarray(path, dtype=float)[:2], "path", ndim=2)
+    b = np.asarray(reference, dtype=float)[:2]
+    b = b[:, np.all(np.isfinite(b), axis=0)]
+    if b.ndim != 2 or b.shape[1] < 2:
+        raise ValueError("reference must have at least two finite points")
+    start, seg = b[:, :-1], np.diff(b, axis=1)
+    length2 = np.maximum(np.sum(seg**2, axis=0), 1e-300)
+    worst = 0.0
+    for chunk in np.array_split(np.arange(a.shape[1]), max(1, a.shape[1] // 64)):
+        rel = a[:, chunk, None] - start[:, None, :]
+        s = np.clip(np.sum(rel * seg[:, None, :], axis=0) / length2, 0.0, 1.0)
+        d = np.hypot(*(rel - s * seg[:, None, :]))
+        worst = max(worst, float(d.min(axis=1).max()))
+    return worst

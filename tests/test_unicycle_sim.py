@@ -7,6 +7,7 @@ from nlctrl_helpers.unicycle_sim import (
     arc_step,
     cartesian_closed_loop,
     lyapunov_along,
+    path_gap,
     pose_error,
     simulate_polar,
     simulate_robot,
@@ -157,3 +158,11 @@ def test_bad_arguments():
         simulate_sampled_robot([1.0, 0.0, 0.0], 1.0, 2.0)
     with pytest.raises(ValueError, match="position_noise"):
         simulate_sampled_robot([1.0, 0.0, 0.0], 1.0, 0.1, position_noise=-0.1)
+
+
+def test_path_gap():
+    line = np.array([[0.0, 1.0, 2.0], [0.0, 0.0, 0.0]])
+    assert np.isclose(path_gap(np.array([[0.5, 1.5, 2.5], [0.1, -0.2, 0.0]]), line), 0.5)
+    assert path_gap(line, line) == 0.0
+    with pytest.raises(ValueError, match="at least two finite points"):
+        path_gap(line, np.array([[0.0], [0.0]]))
