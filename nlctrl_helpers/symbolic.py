@@ -333,8 +333,9 @@ def _lambdify_batch(symbols, exprs, *, complex_inputs: bool = False):
     dtypes = (complex, float) if complex_inputs else (float,)
 
     def g(points):
-        points = np.asarray(points, dtype=float).reshape(-1, len(symbols))
-        m = points.shape[0]
+        points = np.asarray(points, dtype=float)
+        m = points.shape[0] if points.ndim >= 1 else 1
+        points = points.reshape(m, len(symbols))  # explicit m: works with no symbols too
         out = np.empty((m, n_out), dtype=complex)
         with np.errstate(all="ignore"), warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)

@@ -50,7 +50,8 @@ def test_get_unknown_id_lists_known_ids():
 def test_table_has_one_line_per_row():
     lines = errata.errata_table().splitlines()
     assert len(lines) == 2 + len(errata.all_errata())
-    assert all(line.count("`") == 2 for line in lines[2:])
+    rows = errata.all_errata()
+    assert all(line.endswith(f"`{e.test_name}` |") for line, e in zip(lines[2:], rows, strict=True))
 
 
 def test_box_markdown_contains_both_versions():

@@ -237,3 +237,9 @@ def test_coordinate_change_errors():
         cc.transform_field([x], (x, y))
     with pytest.raises(ValueError, match="eliminated"):
         cc.transform_field([y], (y,))
+
+
+def test_identity_of_constants_needs_no_symbols():
+    assert check_identity(sp.S.Zero, 0).holds
+    assert not check_identity(sp.Integer(2), 3).holds
+    assert check_identity(sp.sin(sp.pi / 6), sp.Rational(1, 2)).holds
