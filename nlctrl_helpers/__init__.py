@@ -27,6 +27,15 @@ _PUBLIC = {
     "simulate_batch": ("simulation", "simulate_batch"),
     "simulate_sampled": ("simulation", "simulate_sampled"),
     "iterate_map": ("simulation", "iterate_map"),
+    "Panel": ("panels", "Panel"),
+    "plot_time_response": ("plots", "plot_time_response"),
+    "plot_phase_portrait": ("plots", "plot_phase_portrait"),
+    "lie_derivative": ("lyapunov", "lie_derivative"),
+    "check_definite": ("lyapunov", "check_definite"),
+    "solve_continuous_lyapunov": ("lyapunov", "solve_continuous_lyapunov"),
+    "solve_discrete_lyapunov": ("lyapunov", "solve_discrete_lyapunov"),
+    "check_identity": ("symbolic", "check_identity"),
+    "show_erratum": ("errata", "show_erratum"),
 }
 
 

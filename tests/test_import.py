@@ -36,3 +36,10 @@ def test_unknown_attribute_raises_attribute_error():
         assert "no_such_thing" in str(exc)
     else:  # pragma: no cover - the test fails here
         raise AssertionError("expected AttributeError")
+
+
+def test_every_public_name_resolves():
+    import nlctrl_helpers as nh
+
+    for name in nh._PUBLIC:
+        assert callable(getattr(nh, name)), name
