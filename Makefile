@@ -71,7 +71,7 @@ lint: $(STAMP)
 	"$(BIN)/ruff" format --check .
 
 unit: $(STAMP)
-	"$(BIN)/pytest" -q tests --doctest-modules nlctrl_helpers
+	"$(BIN)/pytest" -q -n 2 tests --doctest-modules nlctrl_helpers
 
 notebooks: $(STAMP)
 	"$(BIN)/pytest" -q --nbval-lax --nbval-current-env $(NBVAL_ARGS) notebooks

@@ -433,8 +433,8 @@ class SymbolicSystem:
         subs.update(zip(self.inputs, u_eq, strict=True))
         subs.update({p.symbol: v for p, v in zip(self.params, pvals, strict=True)})
         subs[self.time] = t
-        A = np.array(a.subs(subs).evalf(), dtype=float)
-        B = np.array(b.subs(subs).evalf(), dtype=float).reshape(self.n_states, self.n_inputs)
+        A = _evaluate_matrix(a, subs, self.states)
+        B = _evaluate_matrix(b, subs, self.states).reshape(self.n_states, self.n_inputs)
         return A, B
 
     # ---------------------------------------------------------------- numeric
@@ -498,6 +498,27 @@ class SymbolicSystem:
     def _numeric_jacobian(self) -> NumericFunction:
         a, _ = self.jacobians()
         return NumericFunction(self, list(a), shape=a.shape)
+
+
+def _evaluate_matrix(mat: sp.Matrix, subs: dict, states) -> np.ndarray:
+    """Evaluate a symbolic matrix at a point, filling removable singularities.
+
+    An entry such as the derivative of sin(x)/x at 0 (0/0 when substituted) is
+    replaced by its iterated limit over the states.
+    """
+    out = np.empty(mat.shape)
+    for idx in np.ndindex(*mat.shape):
+        expr = mat[idx]
+        value = expr.subs(subs)
+        if not value.is_finite:
+            value = expr.subs({k: v for k, v in subs.items() if k not in states})
+            for sym in states:
+                value = sp.limit(value, sym, subs[sym])
+        try:
+            out[idx] = float(value)
+        except TypeError:
+            out[idx] = np.nan  # not finite even as a limit
+    return out
 
 
 @dataclass

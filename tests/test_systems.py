@@ -145,3 +145,12 @@ def test_parameter_named_like_the_time_symbol_is_rejected():
         SymbolicSystem([x], [-k * x], params=[Parameter(k, 1.0, 0.0, 2.0)], kind="discrete")
     with pytest.raises(ValueError, match=r"two roles.*\['x'\]"):
         SymbolicSystem([x], [x], inputs=[sp.Symbol("x", real=True)])
+
+
+def test_linearize_fills_removable_singularities_with_limits():
+    # xdot = sin(x)/x - 1 + v, vdot = -v: the Jacobian entry d/dx (sin x / x) is 0/0 at x = 0
+    s = SymbolicSystem([x, v], [sp.sin(x) / x - 1 + v, -v])
+    A, _ = s.linearize([0.0, 0.0])
+    assert np.allclose(A, [[0.0, 1.0], [0.0, -1.0]])
+    A1, _ = s.linearize([1.0, 0.0])
+    assert np.isclose(A1[0, 0], np.cos(1.0) - np.sin(1.0))
