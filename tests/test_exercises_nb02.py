@@ -40,6 +40,16 @@ def test_closed_loop_factor_by_hand():
     assert "open loop" in nb02.check_closed_loop_factor(1.2).hint
 
 
+def test_scalar_lqr_gain_matches_python_control_and_gives_the_lqr_hint():
+    from nlctrl_helpers.linear_quadratic import lqr
+
+    for a, b, q, r in [(1.2, 1.0, 1.0, 10.0), (0.5, 2.0, 3.0, 0.1), (2.0, 0.5, 1.0, 1.0)]:
+        k_lqr, _ = lqr([[a]], [[b]], q, r)
+        assert np.isclose(nb02._scalar_lqr_gain(a, b, q, r), k_lqr[0, 0], rtol=1e-10)
+    k = nb02._scalar_lqr_gain(1.2, 1.0, 1.0, 10.0)
+    assert "infinite-horizon LQR" in nb02.check_closed_loop_factor(1.2 - k).hint
+
+
 def test_min_horizon_for_r_1_and_neighbours_get_hints():
     # independent: the closed loop A - B K0(T) of the Riccati recursion, written out here
     A = np.array([[1.0, 0.1], [1.0, 0.99]])

@@ -49,12 +49,26 @@ _A, _B, _R = 1.2, 1.0, 10.0  # exercise 1
 MIN_HORIZON_R = 1.0
 
 
+def _scalar_lqr_gain(a, b, q, r):
+    """Infinite-horizon LQR gain of ``x+ = a x + b u``, cost ``q x^2 + r u^2`` (scalar DARE).
+
+    The DARE ``p = q + a^2 p - a^2 b^2 p^2 / (r + b^2 p)`` is the quadratic
+    ``b^2 p^2 + (r - q b^2 - a^2 r) p - q r = 0``; its positive root gives
+    ``k = a b p / (r + b^2 p)``. Closed form instead of python-control, whose import takes seconds.
+
+    Examples
+    --------
+    >>> round(_scalar_lqr_gain(1.0, 1.0, 1.0, 1.0), 6)  # p = golden ratio, k = p / (1 + p)
+    0.618034
+    """
+    lin = r - q * b**2 - a**2 * r
+    p = (-lin + np.sqrt(lin**2 + 4 * b**2 * q * r)) / (2 * b**2)
+    return float(a * b * p / (r + b**2 * p))
+
+
 @cache
 def _factor_check():
     k0 = _A * _B / (_R + _B**2)  # Riccati with P_2 = 0: P_1 = Q = 1, K_0 = a b P_1 / (r + b^2 P_1)
-    from nlctrl_helpers.linear_quadratic import lqr
-
-    k_lqr, _ = lqr([[_A]], [[_B]], 1.0, _R)
     return make_number_check(
         _A - _B * k0,
         hints=[
@@ -65,7 +79,7 @@ def _factor_check():
                 "not weigh the applied input (see the erratum box).",
             ),
             (
-                _A - _B * float(k_lqr[0, 0]),
+                _A - _B * _scalar_lqr_gain(_A, _B, 1.0, _R),
                 "That is the infinite-horizon LQR loop: the horizon here is only T = 2.",
             ),
         ],
