@@ -40,6 +40,7 @@ from dataclasses import dataclass
 import numpy as np
 import sympy as sp
 
+from ._lambdify import lambdify
 from ._validate import finite_scalar
 
 __all__ = [
@@ -105,7 +106,7 @@ def _as_function(phi, n_args: int, name: str):
                 f"got free symbols {free}"
             )
         symbols = list(free) + [sp.Dummy(f"d{i}") for i in range(n_args - len(free))]
-        fn = sp.lambdify(symbols, phi, modules="numpy")
+        fn = lambdify(symbols, phi, modules="numpy")
 
         def vec(*args):
             with np.errstate(all="ignore"):

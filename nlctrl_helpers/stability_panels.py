@@ -29,6 +29,7 @@ import numpy as np
 import sympy as sp
 from matplotlib.patches import Patch
 
+from ._lambdify import lambdify
 from .lyapunov import decrease_region_estimate, lie_derivative, solve_continuous_lyapunov
 from .panels import Panel
 from .plots import plot_phase_portrait
@@ -138,7 +139,7 @@ def pendulum_panel(backend: str = "auto") -> Panel:
     V = pendulum_lyapunov(p12)
     Vdot = sp.expand(lie_derivative(V, system))
     syms = [X1, X2, *sp.symbols("a b", positive=True), p12]
-    V_fn, Vdot_fn = sp.lambdify(syms, V), sp.lambdify(syms, Vdot)
+    V_fn, Vdot_fn = lambdify(syms, V), lambdify(syms, Vdot)
     xlim, ylim = (-2 * np.pi, 2 * np.pi), (-3.0, 3.0)
     X0 = np.vstack([np.linspace(-5.5, 5.5, 8), np.tile([2.5, -2.5], 4)])
 
@@ -183,7 +184,7 @@ def cubic_panel(backend: str = "auto") -> Panel:
     w2, s = sp.Symbol("w2", positive=True), sp.Symbol("sigma", real=True)
     V = X1**2 + w2 * X2**2
     Vdot = sp.expand(lie_derivative(V, system))
-    V_fn, Vdot_fn = sp.lambdify([X1, X2, s, w2], V), sp.lambdify([X1, X2, s, w2], Vdot)
+    V_fn, Vdot_fn = lambdify([X1, X2, s, w2], V), lambdify([X1, X2, s, w2], Vdot)
     xlim = ylim = (-1.5, 1.5)
     X0 = _circle(1.2, 6)
 

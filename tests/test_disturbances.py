@@ -1,5 +1,6 @@
 import numpy as np
 import pytest
+import scipy.integrate
 
 from nlctrl_helpers.disturbances import gust, sensor_noise, sinusoid, vehicle_plant, wind
 
@@ -40,7 +41,7 @@ def test_gust_shape_and_smoothness():
     assert np.max(np.abs(np.diff(w) / np.diff(t))) <= 3 * np.pi / 2 + 1e-6
     # mean of a 1-cos gust over its duration is half its peak
     inside = (t >= 1) & (t <= 3)
-    assert np.isclose(np.trapezoid(w[inside], t[inside]) / 2.0, 1.5, rtol=1e-6)
+    assert np.isclose(scipy.integrate.trapezoid(w[inside], t[inside]) / 2.0, 1.5, rtol=1e-6)
 
 
 def test_wind_is_bounded_seeded_and_grid_independent():

@@ -154,3 +154,12 @@ def test_linearize_fills_removable_singularities_with_limits():
     assert np.allclose(A, [[0.0, 1.0], [0.0, -1.0]])
     A1, _ = s.linearize([1.0, 0.0])
     assert np.isclose(A1[0, 0], np.cos(1.0) - np.sin(1.0))
+
+
+def test_min_max_laws_evaluate_on_batches():
+    # a saturated law: sympy < 1.13 printed Min/Max so that arrays failed
+    lim = Parameter("L", 3.0, 0.5, 10.0)
+    s = SymbolicSystem([x], [sp.Max(-lim.symbol, sp.Min(lim.symbol, -10 * x))], params=[lim])
+    f = s.numeric_rhs()
+    assert np.allclose(f(0.0, np.array([[0.5, 0.1, -1.0]])), [[-3.0, -1.0, 3.0]])
+    assert np.allclose(f(0.0, [0.5]), [-3.0])
