@@ -9,6 +9,12 @@ restores the previous setting afterwards.
 It uses ``threadpoolctl`` when that is installed; otherwise it calls OpenBLAS's own
 ``*_set_num_threads`` on the OpenBLAS libraries already loaded into the process (Linux,
 found through ``/proc/self/maps``). Where neither works it does nothing.
+
+Both ways find the libraries once, on first use, and keep them: a fresh
+``threadpool_limits(...)`` rescans the loaded libraries every time (about 4 ms, as long as
+a whole MPC solve of the pendulum). BLAS libraries loaded after the first use are therefore
+not limited; the solvers import scipy before entering the block, so its OpenBLAS and
+numpy's are both found.
 """
 
 from __future__ import annotations
@@ -51,6 +57,16 @@ def _openblas_controls() -> tuple:
     return tuple(controls)
 
 
+@cache
+def _threadpool_controller():
+    """Return a ``threadpoolctl.ThreadpoolController`` of the loaded libraries, or None."""
+    try:
+        from threadpoolctl import ThreadpoolController
+    except ImportError:
+        return None
+    return ThreadpoolController()
+
+
 @contextmanager
 def single_blas_thread():
     """Context manager: BLAS uses one thread inside the block.
@@ -62,12 +78,9 @@ def single_blas_thread():
     ...     float(np.ones((3, 3)) @ np.ones(3) @ np.ones(3))
     9.0
     """
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:
-        threadpool_limits = None
-    if threadpool_limits is not None:
-        with threadpool_limits(limits=1, user_api="blas"):
+    controller = _threadpool_controller()
+    if controller is not None:
+        with controller.limit(limits=1, user_api="blas"):
             yield
         return
     controls = _openblas_controls()

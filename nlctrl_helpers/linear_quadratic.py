@@ -7,7 +7,7 @@ functions are the independent yardsticks against which the nonlinear solvers of
 :mod:`nlctrl_helpers.optimal_control` and :mod:`nlctrl_helpers.mpc` are tested.
 
 * :func:`finite_horizon_lq` - gains ``K_0..K_{T-1}`` and cost-to-go matrices ``P_0..P_T``;
-* :func:`lqr` - infinite-horizon gain and DARE solution (python-control ``dlqr``);
+* :func:`lqr` - infinite-horizon gain and DARE solution (scipy's DARE solver);
 * :func:`horizon_stability` - spectral radius of ``A - B K_0(T)`` for each horizon ``T``:
   does receding-horizon control with horizon ``T`` stabilise the linearised plant?
 * :func:`linear_feedback` - ``u = -K x``, optionally clipped to input bounds.
@@ -119,7 +119,10 @@ def finite_horizon_lq(A, B, Q, R, horizon: int, P=None):
 
 
 def lqr(A, B, Q, R):
-    """Infinite-horizon discrete LQR gain and DARE solution (python-control ``dlqr``).
+    """Infinite-horizon discrete LQR gain and DARE solution.
+
+    The DARE is solved by :func:`scipy.linalg.solve_discrete_are` (python-control's ``dlqr``
+    gives the same answer, tested, but importing python-control takes a second or more).
 
     Parameters
     ----------
@@ -143,11 +146,18 @@ def lqr(A, B, Q, R):
     >>> K.shape, bool(np.max(np.abs(np.linalg.eigvals(A - B @ K))) < 1)
     ((1, 2), True)
     """
-    import control  # ~1 s to import: only here
+    from scipy.linalg import solve_discrete_are
 
     A, B, Q, R, _ = _check_weights(A, B, Q, R)
-    K, P, _ = control.dlqr(A, B, Q, R)
-    return np.asarray(K, dtype=float), np.asarray(P, dtype=float)
+    try:
+        P = solve_discrete_are(A, B, Q, R)
+    except (np.linalg.LinAlgError, ValueError) as exc:
+        raise ValueError(
+            f"the DARE has no stabilising solution for these A, B, Q, R: {exc}"
+        ) from None
+    P = (P + P.T) / 2
+    K = np.linalg.solve(R + B.T @ P @ B, B.T @ P @ A)
+    return K, P
 
 
 def horizon_stability(A, B, Q, R, horizons: Sequence[int], P=None) -> np.ndarray:

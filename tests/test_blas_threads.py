@@ -1,4 +1,5 @@
 import numpy as np
+import pytest
 import scipy.optimize  # noqa: F401  (loads scipy's OpenBLAS, as a solve does)
 
 from nlctrl_helpers._blas_threads import _openblas_controls, single_blas_thread
@@ -22,3 +23,15 @@ def test_restored_after_an_exception():
     except RuntimeError:
         pass
     assert [get() for get, _ in controls] == before
+
+
+def test_threadpoolctl_path_limits_blas_inside_and_restores():
+    threadpoolctl = pytest.importorskip("threadpoolctl")
+    from nlctrl_helpers._blas_threads import _threadpool_controller
+
+    assert _threadpool_controller() is _threadpool_controller()  # found once, then kept
+    before = [lib["num_threads"] for lib in threadpoolctl.threadpool_info()]
+    with single_blas_thread():
+        inside = threadpoolctl.threadpool_info()
+        assert all(lib["num_threads"] == 1 for lib in inside if lib["user_api"] == "blas")
+    assert [lib["num_threads"] for lib in threadpoolctl.threadpool_info()] == before

@@ -48,10 +48,13 @@ def test_riccati_recursion_matches_the_stacked_least_squares_optimum():
     assert Ps.shape == (T + 1, 2, 2) and np.allclose(Ps[T], P)
 
 
-def test_lqr_solves_the_dare_and_agrees_with_scipy_and_the_long_recursion():
+def test_lqr_solves_the_dare_and_agrees_with_python_control_and_the_long_recursion():
+    import control
+
     K, P = lqr(A, B, Q, R)
-    P_scipy = scipy.linalg.solve_discrete_are(A, B, Q, R)
-    assert np.allclose(P, P_scipy, rtol=1e-9)
+    K_ctrl, P_ctrl, _ = control.dlqr(A, B, Q, R)
+    assert np.allclose(P, P_ctrl, rtol=1e-9) and np.allclose(K, K_ctrl, rtol=1e-9)
+    assert np.allclose(P, scipy.linalg.solve_discrete_are(A, B, Q, R), rtol=1e-9)
     residual = A.T @ P @ A - P - A.T @ P @ B @ np.linalg.solve(R + B.T @ P @ B, B.T @ P @ A) + Q
     assert np.max(np.abs(residual)) < 1e-8
     Ks, Ps = finite_horizon_lq(A, B, Q, R, 400)
@@ -67,6 +70,11 @@ def test_horizon_stability_scalar_closed_forms():
     K, P = lqr([[a]], [[b]], 1.0, r)
     rho_p = horizon_stability([[a]], [[b]], 1.0, r, [1, 3, 7], P=P)
     assert np.allclose(rho_p, abs(a - b * K[0, 0]))
+
+
+def test_lqr_without_a_stabilising_solution_is_a_value_error():
+    with pytest.raises(ValueError, match="no stabilising solution"):
+        lqr([[2.0]], [[0.0]], 1.0, 1.0)  # unstable and uncontrollable
 
 
 def test_linear_feedback_clips():
