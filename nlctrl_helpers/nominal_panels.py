@@ -48,6 +48,20 @@ def _lines(ax, t, labels, **kw):
     return {lab: ax.plot(t, np.zeros_like(t), label=lab, **kw)[0] for lab in labels}
 
 
+def _light_log_ticks(*axes):
+    """Unlabelled minor ticks at 2 and 5 times each decade on these (log-scaled) axes.
+
+    Matplotlib's default of eight minor ticks per decade doubled the cost of a full
+    redraw of a panel with a log axis over several decades (about 0.45 s instead of
+    0.25 s on one core) for little visual gain. Call after setting the scale.
+    """
+    from matplotlib.ticker import LogLocator, NullFormatter
+
+    for axis in axes:
+        axis.set_minor_locator(LogLocator(subs=(2.0, 5.0)))
+        axis.set_minor_formatter(NullFormatter())
+
+
 def disturbance_panel(*, backend: str = "auto") -> Panel:
     """Speed loop under each disturbance kind; sliders for their sizes.
 
@@ -127,6 +141,7 @@ def sensitivity_panel(*, backend: str = "auto") -> Panel:
         marker = ax1.plot([1.0], [1.0], "o", color="tab:red", label="wind frequency")[0]
         ax1.axhline(1.0, color="0.5", lw=0.8, ls="--")
         ax1.set(xlabel="omega [rad/s]", ylabel="|S(j omega)|", ylim=(1e-3, 5.0))
+        _light_log_ticks(ax1.xaxis, ax1.yaxis)
         ax1.legend(fontsize="small")
         v_line = ax2.plot(t, np.zeros_like(t), label="with PI feedback")[0]
         open_line = ax2.plot(t, np.zeros_like(t), "--", label="open loop")[0]
@@ -252,6 +267,7 @@ def tracking_panel(*, backend: str = "auto") -> Panel:
         e_ff = ax2.plot(k, np.ones(n + 1), label="feedforward only")[0]
         e_both = ax2.plot(k, np.ones(n + 1), label="ff + trim")[0]
         ax2.set(xlabel="t [s]", ylabel="position error [m]", yscale="log", ylim=(1e-4, 10))
+        _light_log_ticks(ax2.yaxis)
         ax2.legend(fontsize="small")
         return {"ref": ref, "ff": ff, "both": both, "e_ff": e_ff, "e_both": e_both}
 

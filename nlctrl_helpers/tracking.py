@@ -331,25 +331,34 @@ class TrackingResult:
 
 
 def _linear_map(A, B):
-    key = (A.shape, B.shape, A.tobytes(), B.tobytes())
-    if key not in _MAPS:
-        if len(_MAPS) > 32:
-            _MAPS.clear()
-        _MAPS[key] = _build_linear_map(A, B)
-    return _MAPS[key]
+    """Return the map ``x(k+1) = A x + B u`` (entries of ``A``, ``B`` as parameters), values.
+
+    One symbolic system (and one compiled right-hand side) per shape ``(n, m)``, so a
+    new plant (a panel's mass slider) only changes parameter values.
+    """
+    n, m = B.shape
+    if (n, m) not in _MAPS:
+        _MAPS[(n, m)] = _build_linear_map(n, m)
+    values = {f"A_{i}_{j}": float(A[i, j]) for i in range(n) for j in range(n)}
+    values |= {f"B_{i}_{j}": float(B[i, j]) for i in range(n) for j in range(m)}
+    return _MAPS[(n, m)], values
 
 
 _MAPS: dict = {}
+_ENTRY_BOUND = 1e300
 
 
-def _build_linear_map(A, B):
-    from .systems import SymbolicSystem
+def _build_linear_map(n, m):
+    from .systems import Parameter, SymbolicSystem
 
-    n, m = B.shape
     xs = sp.symbols(f"x1:{n + 1}")
     us = sp.symbols(f"u1:{m + 1}")
-    rhs = sp.Matrix(A) * sp.Matrix(xs) + sp.Matrix(B) * sp.Matrix(us)
-    return SymbolicSystem(xs, rhs, inputs=us, kind="discrete", name="linear map")
+    A = sp.Matrix(n, n, lambda i, j: sp.Symbol(f"A_{i}_{j}"))
+    B = sp.Matrix(n, m, lambda i, j: sp.Symbol(f"B_{i}_{j}"))
+    entries = [*A, *B]
+    params = [Parameter(e, 0.0, -_ENTRY_BOUND, _ENTRY_BOUND) for e in entries]
+    rhs = A * sp.Matrix(xs) + B * sp.Matrix(us)
+    return SymbolicSystem(xs, rhs, inputs=us, params=params, kind="discrete", name="linear map")
 
 
 def track_reference(A, B, r, u_ff, K=None, x0=None) -> TrackingResult:
@@ -403,7 +412,8 @@ def track_reference(A, B, r, u_ff, K=None, x0=None) -> TrackingResult:
         u_fb[:, k] = fb
         return u_ff[:, k] + fb
 
-    traj = iterate_map(_linear_map(A, B), x0, N, u=control_law, escape_norm=1e6)
+    system, entries = _linear_map(A, B)
+    traj = iterate_map(system, x0, N, entries, u=control_law, escape_norm=1e6)
     steps = traj.x.shape[1]
     error = np.full((n, N + 1), np.nan)
     error[:, :steps] = traj.x - r[:, :steps]

@@ -119,3 +119,22 @@ def test_divergence_is_reported_as_escaped():
 def test_bad_arguments_raise(call, match):
     with pytest.raises(ValueError, match=match):
         call()
+
+
+def test_a_new_plant_reuses_the_compiled_map_and_matches_a_numpy_loop():
+    from nlctrl_helpers import tracking
+
+    r = curve_reference(0.1, 60)
+    A, B = planar_vehicle(0.1)
+    plan = feedforward_inputs(A, B, r)
+    K = trim_gain(A, B)
+    x0 = r[:, 0] + np.array([0.3, 0.0, -0.2, 0.1])
+    tracking._MAPS.clear()
+    for mass in (1.5, 2.6, 4.0):
+        A_t, B_t = planar_vehicle(0.1, mass=mass)
+        res = track_reference(A_t, B_t, r, plan.u_ff, K, x0=x0)
+        x = x0.copy()
+        for k in range(60):
+            x = A_t @ x + B_t @ (plan.u_ff[:, k] - K @ (x - r[:, k]))
+        assert np.allclose(res.trajectory.x[:, -1], x, rtol=1e-12, atol=1e-12)
+    assert len(tracking._MAPS) == 1  # one symbolic system for every (4, 2) plant
