@@ -37,6 +37,11 @@ NOISE_PARAMS = (
 )
 _REACH = 4.5  # z1 never grows, so every path stays within the start distance <= 3 sqrt(2)
 _T_FINAL = 20.0
+# Fixed subplot positions (those constrained layout finds for these figures): the axis
+# limits never change, so the layout need not be recomputed, and the one full draw of a
+# panel costs about half as much without the layout engine.
+_STEERING_GRID = {"left": 0.04, "right": 0.98, "bottom": 0.114, "top": 0.94, "wspace": 0.139}
+_NOISE_GRID = {"left": 0.068, "right": 0.99, "bottom": 0.119, "top": 0.936, "wspace": 0.168}
 
 
 def _pose0(values) -> np.ndarray:
@@ -74,7 +79,7 @@ def steering_panel(backend: str = "auto", *, t_final: float = _T_FINAL):
     store = {}
 
     def setup(fig):
-        ax_p, ax_z = fig.subplots(1, 2, width_ratios=[1.0, 1.3])
+        ax_p, ax_z = fig.subplots(1, 2, width_ratios=[1.0, 1.3], gridspec_kw=_STEERING_GRID)
         path = draw_path(ax_p, np.zeros((3, 2)), n_arrows=10, arrow_length=0.3)
         draw_goal(ax_p, size=0.5)
         ax_p.set(xlim=(-_REACH, _REACH), ylim=(-_REACH, _REACH), xlabel="x [m]", ylabel="y [m]")
@@ -92,8 +97,9 @@ def steering_panel(backend: str = "auto", *, t_final: float = _T_FINAL):
 
     def update(values, artists):
         gains = {p.name: values[p.name] for p in GAIN_PARAMS}
-        # picture accuracy; parking at 1 mm spares the solver the last decades of z1
-        traj = simulate_robot(_pose0(values), t, gains, rtol=1e-5, atol=1e-8, park_radius=1e-3)
+        # picture accuracy (paths within 1 mm of a tight solve; a pixel is ~2 cm); parking
+        # at 1 mm spares the solver the last decades of z1
+        traj = simulate_robot(_pose0(values), t, gains, rtol=1e-5, atol=1e-6, park_radius=1e-3)
         if traj.ok:
             store["path"].update(traj.x)
             z = to_polar(traj.x)
@@ -110,6 +116,7 @@ def steering_panel(backend: str = "auto", *, t_final: float = _T_FINAL):
         "the robot still arrives, but z2 (and the heading) settle slowly",
         backend=backend,
         figsize=(10.0, 4.2),
+        layout=None,
     )
 
 
@@ -156,7 +163,7 @@ def limits_noise_panel(
     t = np.arange(n_steps) * period
 
     def setup(fig):
-        ax_p, ax_d = fig.subplots(1, 2)
+        ax_p, ax_d = fig.subplots(1, 2, gridspec_kw=_NOISE_GRID)
         paths = [
             ax_p.plot([], [], lw=1.5 if j == 0 else 0.8, alpha=1.0 if j == 0 else 0.6)[0]
             for j in range(n_runs)
@@ -205,4 +212,5 @@ def limits_noise_panel(
         "there; then raise r_park above 3 sigma. Switch limits to 'clip' with a small w_max.",
         backend=backend,
         figsize=(10.0, 4.0),
+        layout=None,
     )

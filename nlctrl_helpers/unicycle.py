@@ -85,7 +85,9 @@ def derive_polar_dynamics() -> sp.Matrix:
     and ``z3 = z2 - theta``. Their time derivatives follow from the chain rule
     along the Cartesian model; the result is rewritten in the polar variables
     with ``x = z1 cos z2``, ``y = z1 sin z2``, ``theta = z2 - z3`` (valid for
-    ``z1 > 0``) and simplified.
+    ``z1 > 0``) and simplified: the sines and cosines of ``z2 - z3`` are
+    expanded, the quotient factored and ``sin^2 + cos^2 = 1`` applied (a few
+    times faster than a general ``simplify``, same result).
 
     Returns
     -------
@@ -105,7 +107,8 @@ def derive_polar_dynamics() -> sp.Matrix:
     out = []
     for g in polar:
         dg = sum((sp.diff(g, s) * f for s, f in rate.items()), sp.S.Zero)
-        out.append(sp.simplify(dg.xreplace(inverse)).subs(r, Z1))
+        tidy = sp.trigsimp(sp.factor(sp.expand_trig(dg.xreplace(inverse))))
+        out.append(sp.expand(tidy).subs(r, Z1))
     return sp.Matrix(out)
 
 

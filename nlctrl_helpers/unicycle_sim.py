@@ -62,13 +62,18 @@ def _wrap_sym(a):
 
 
 # min/max through Abs: a nested Piecewise would be folded by sympy into conditions that
-# numpy's select cannot broadcast
+# numpy's select cannot broadcast. Abs is left unevaluated: its evaluation queries the
+# assumptions of the whole (Piecewise) argument, which costs a few tenths of a second.
+def _abs(e):
+    return sp.Abs(e, evaluate=False)
+
+
 def _clip_sym(u, limit):
-    return (sp.Abs(u + limit) - sp.Abs(u - limit)) / 2
+    return (_abs(u + limit) - _abs(u - limit)) / 2
 
 
 def _max_sym(a, b):
-    return (a + b + sp.Abs(a - b)) / 2
+    return (a + b + _abs(a - b)) / 2
 
 
 @cache
@@ -119,7 +124,7 @@ def cartesian_closed_loop(saturation: str = "none") -> SymbolicSystem:
         if saturation == "clip":
             u1, ut = _clip_sym(u1, v_max), _clip_sym(ut, w_max)
         else:
-            factor = _max_sym(_max_sym(sp.Abs(u1) / v_max, sp.Abs(ut) / w_max), sp.S.One)
+            factor = _max_sym(_max_sym(_abs(u1) / v_max, _abs(ut) / w_max), sp.S.One)
             u1, ut = u1 / factor, ut / factor
     return cartesian_model().close_loop(
         {U1: u1, UT: ut}, params=params, name=f"steered unicycle ({saturation})"

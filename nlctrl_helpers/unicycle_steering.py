@@ -156,10 +156,12 @@ def lyapunov_function(*, gains: bool = True):
 
 
 def lyapunov_derivative(*, gains: bool = True):
-    """Return ``Vdot`` along the closed loop, computed and simplified with sympy.
+    """Return ``Vdot`` along the closed loop, computed with sympy.
 
-    The law is used in the notes' division form (``z3 != 0``); the result is
-    a smooth expression, so it also holds at ``z3 = 0`` by continuity.
+    The law is used in the notes' division form (``z3 != 0``); expanding the
+    Lie derivative cancels the ``z1`` and ``z3`` denominators (no general
+    ``simplify`` needed). The result is a smooth expression, so it also holds
+    at ``z3 = 0`` by continuity.
 
     Parameters
     ----------
@@ -178,7 +180,7 @@ def lyapunov_derivative(*, gains: bool = True):
     """
     closed = polar_closed_loop(gains=gains, form="division")
     vdot = lie_derivative(lyapunov_function(gains=gains), closed)
-    return sp.expand(sp.simplify(vdot))
+    return sp.expand(vdot)
 
 
 def derive_turn_law():
@@ -203,8 +205,9 @@ def derive_turn_law():
     f = polar_model().rhs.subs(U1, -g * Z1 * sp.cos(Z3))
     vdot = lie_derivative(lyapunov_function(gains=True), (f, [Z1, Z2, Z3]))
     target = -LAMBDA * g * (Z1 * sp.cos(Z3)) ** 2 - _K * Z3**2
-    (solution,) = sp.solve(sp.Eq(vdot, target), UT)
-    return sp.simplify(solution)
+    # one linear equation in ut: solve's simplification and check only cost time
+    (solution,) = sp.solve(vdot - target, UT, check=False, simplify=False)
+    return sp.expand(solution)
 
 
 def angle_eigenvalues(gamma: float = 1.0, k: float = 1.0, h: float = 1.0) -> np.ndarray:
