@@ -65,7 +65,12 @@ def scheduling_panel(**panel_kwargs):
         ax3 = ax2.twinx()
         (kp_line,) = ax3.plot(t0, np.zeros(t0.size), color="tab:red", label="kp")
         ax3.set_ylabel("kp [rad/rad]", color="tab:red")
+        # Fixed limits that hold every case (qbar runs 1.9 -> 30 kPa in every manoeuvre, kp
+        # lies between its 40 kPa and 2 kPa designs): switching controller then redraws
+        # only the lines, and the curves stay comparable.
         ax1.set_ylim(-0.15, 0.15)
+        ax2.set_ylim(0.0, 32.0)
+        ax3.set_ylim(-0.3, 2.2)
         return [*lines, q_line, kp_line]
 
     def update(values, artists):
@@ -183,7 +188,7 @@ def _second_order_simulation(law, reference, params, horizon):
         initial_state(system, p0=params["gamma"]) if law in _LAWS[2:] else np.zeros(system.n_states)
     )
     return simulate(
-        system, x0, horizon, params, n_points=601, escape_norm=1e3, rtol=1e-7, atol=1e-9
+        system, x0, horizon, params, n_points=601, escape_norm=1e3, rtol=1e-6, atol=1e-9
     )
 
 

@@ -54,6 +54,11 @@ __all__ = [
 
 SENSITIVITIES = ("model", "plant")
 
+#: Wall-clock budget passed to the simulators, in s: effectively none. The runs of this
+#: module are bounded by step budgets instead, so their results (and whether they finish)
+#: never depend on how loaded the machine is.
+_NO_WALL_LIMIT = 1e9
+
 
 def second_order_parameters() -> list[Parameter]:
     """Parameters (with slider ranges) of the second-order adaptive examples.
@@ -174,7 +179,7 @@ def _variational_system() -> SymbolicSystem:
     return SymbolicSystem([dy, dyd, ds, dsd, d1, d2], rhs, params=params, time=T)
 
 
-def floquet_multiplier(gamma, amplitude=1.0, omega=1.0) -> float:
+def floquet_multiplier(gamma, amplitude=1.0, omega=1.0, *, max_steps: int = 20_000) -> float:
     """Largest Floquet multiplier of the MIT loop about its ideal solution (sine reference).
 
     With ``theta = theta*`` and the plant started on the model's periodic
@@ -193,11 +198,19 @@ def floquet_multiplier(gamma, amplitude=1.0, omega=1.0) -> float:
         Reference amplitude ``A`` > 0.
     omega : float, optional
         Reference frequency in rad/s, > 0.
+    max_steps : int, optional
+        Step budget of the integration over one period (deterministic: there is
+        no wall-clock budget).
 
     Returns
     -------
     float
         ``max |mu_i|`` over the multipliers.
+
+    Raises
+    ------
+    RuntimeError
+        If the step budget runs out.
 
     Examples
     --------
@@ -215,11 +228,15 @@ def floquet_multiplier(gamma, amplitude=1.0, omega=1.0) -> float:
         np.eye(6),
         (0.0, period),
         {"omega": omega, "gamma_A2": gamma * amplitude**2},
+        method="DOP853",  # high order: ~40 steps per period at rtol 1e-10 (RK45 needs ~280)
         rtol=1e-10,
         atol=1e-12,
         n_points=2,
-        max_wall=60.0,
+        max_steps=max_steps,
+        max_wall=_NO_WALL_LIMIT,
     )
+    if tr.status != "ok":
+        raise RuntimeError(f"the monodromy matrix could not be computed: {tr.message}")
     monodromy = tr.x[:, :, -1]
     return float(np.max(np.abs(np.linalg.eigvals(monodromy))))
 
@@ -265,6 +282,7 @@ def classify_run(
     rel_tol: float = 1e-3,
     escape_norm: float = 1e3,
     x0=None,
+    max_steps: int = 50_000,
 ) -> RunClass:
     """Simulate an adaptive loop and say whether its tracking error converged.
 
@@ -284,10 +302,18 @@ def classify_run(
         Escape bound passed to :func:`~nlctrl_helpers.simulation.simulate`.
     x0 : array_like, optional
         Initial state (zeros by default).
+    max_steps : int, optional
+        Step budget of the simulation. There is no wall-clock budget, so the
+        verdict never depends on the machine's load.
 
     Returns
     -------
     RunClass
+
+    Raises
+    ------
+    RuntimeError
+        If the step budget runs out (a verdict would be a guess).
 
     Examples
     --------
@@ -310,10 +336,11 @@ def classify_run(
         horizon,
         params,
         escape_norm=escape_norm,
-        rtol=1e-7,
+        rtol=1e-6,  # the verdicts' error ratios agree with rtol=1e-9 runs to 5 digits
         atol=1e-9,
         n_points=n_points,
-        max_wall=60.0,
+        max_steps=max_steps,
+        max_wall=_NO_WALL_LIMIT,
     )
     if tr.status == "escaped":
         return RunClass("escaped", float("inf"), tr)

@@ -220,8 +220,8 @@ def model_matrix_lyapunov() -> tuple[sp.Matrix, sp.Matrix, sp.Matrix]:
     b = sp.Matrix([0, 1])
     p1, p2, p3 = sp.symbols("p1 p2 p3")
     P = sp.Matrix([[p1, p2], [p2, p3]])
-    sol = sp.solve(list(Am.T * P + P * Am + sp.eye(2)), [p1, p2, p3], dict=True)[0]
-    return Am, b, P.subs(sol)
+    (sol,) = sp.linsolve(list(Am.T * P + P * Am + sp.eye(2)), [p1, p2, p3])  # linear in P
+    return Am, b, P.subs(dict(zip((p1, p2, p3), sol, strict=True)))
 
 
 def second_order_lyapunov_mrac(reference: str = "sine") -> SymbolicSystem:

@@ -95,3 +95,11 @@ def test_bad_options_are_rejected():
         mit_rule_system("sine", "exact")
     with pytest.raises(ValueError, match="gamma must be in"):
         floquet_multiplier(0.0)
+
+
+def test_runs_are_bounded_by_step_budgets_not_the_clock():
+    # deterministic on any machine: a too-small step budget always fails the same way
+    with pytest.raises(RuntimeError, match="step budget"):
+        floquet_multiplier(8.0, max_steps=5)
+    with pytest.raises(RuntimeError, match="step budget"):
+        classify_run(mit_rule_system("sine"), {"gamma": 4.0}, horizon=100.0, max_steps=20)
