@@ -25,6 +25,7 @@ Examples
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -103,19 +104,40 @@ def se3_exp(twist, dT: float) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _se3_exp(xi) -> tuple[np.ndarray, np.ndarray]:
-    """``(dR, dt)`` of the twist-times-time ``xi = (v, w) dT`` (no validation)."""
-    v, w = xi[:3], xi[3:]
-    theta = float(np.sqrt(w @ w))
-    W = np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
-    W2 = W @ W
+    """``(dR, dt)`` of the twist-times-time ``xi = (v, w) dT`` (no validation).
+
+    Written out in scalars: it runs once per step of a servoing loop, where a dozen small numpy
+    operations would cost more than the arithmetic.
+    """
+    v0, v1, v2, w0, w1, w2 = (float(x) for x in xi)
+    xx, yy, zz = w0 * w0, w1 * w1, w2 * w2
+    th2 = xx + yy + zz
+    theta = math.sqrt(th2)
     if theta < 1e-6:  # series expansions of the three coefficients
-        a, b, c = 1.0 - theta**2 / 6.0, 0.5 - theta**2 / 24.0, 1.0 / 6.0 - theta**2 / 120.0
+        a, b, c = 1.0 - th2 / 6.0, 0.5 - th2 / 24.0, 1.0 / 6.0 - th2 / 120.0
     else:
-        a = np.sin(theta) / theta
-        b = (1.0 - np.cos(theta)) / theta**2
-        c = (theta - np.sin(theta)) / theta**3
-    dR = np.eye(3) + a * W + b * W2
-    return dR, v + b * (W @ v) + c * (W2 @ v)
+        sin = math.sin(theta)
+        a = sin / theta
+        b = (1.0 - math.cos(theta)) / th2
+        c = (theta - sin) / (th2 * theta)
+    xy, xz, yz = w0 * w1, w0 * w2, w1 * w2
+    dR = np.array(
+        [
+            [1.0 - b * (yy + zz), b * xy - a * w2, b * xz + a * w1],
+            [b * xy + a * w2, 1.0 - b * (xx + zz), b * yz - a * w0],
+            [b * xz - a * w1, b * yz + a * w0, 1.0 - b * (xx + yy)],
+        ]
+    )
+    wv = w0 * v0 + w1 * v1 + w2 * v2
+    cx, cy, cz = w1 * v2 - w2 * v1, w2 * v0 - w0 * v2, w0 * v1 - w1 * v0  # w x v
+    dt = np.array(
+        [
+            v0 + b * cx + c * (w0 * wv - th2 * v0),  # W^2 v = w (w'v) - |w|^2 v
+            v1 + b * cy + c * (w1 * wv - th2 * v1),
+            v2 + b * cz + c * (w2 * wv - th2 * v2),
+        ]
+    )
+    return dR, dt
 
 
 def rotation_angle(R) -> float:

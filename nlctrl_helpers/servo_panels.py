@@ -110,6 +110,7 @@ def gamma_panel(backend: str = "auto"):
         ax_v.set(
             xlabel="step k",
             ylabel="V_k = e'e [rad^2]",
+            xlim=(-0.05 * n_steps, 1.05 * n_steps),  # fixed limits: every update is a blit
             ylim=(1e-20, 1e4),
             title="V along the loop (initial pose error scale 0.3)",
         )
@@ -123,6 +124,7 @@ def gamma_panel(backend: str = "auto"):
             xlabel="gamma",
             ylabel="Delta V / |Pi e|^2 = -gamma (2 - gamma)",
             title="the lemma's decrease per step",
+            xlim=(-0.125, 2.625),  # the gamma slider's range with margins
             ylim=(-1.2, 1.4),
         )
         return {"linear": lin, "true": true, "mark": mark}
@@ -245,6 +247,7 @@ def robustness_panel(backend: str = "auto"):
         ax.set(
             xlabel="step k",
             ylabel="|e_k| [rad]",
+            xlim=(-0.05 * n_steps, 1.05 * n_steps),  # fixed limits: every update is a blit
             ylim=(1e-6, 20),
             title="4 points, noisy features, ranges misestimated by a factor",
         )

@@ -28,8 +28,22 @@ __all__ = [
 ]
 
 
+_SUPERSCRIPTS = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
+
+
+def _power_of_ten_label(value, _pos=None) -> str:
+    """``10⁻¹²`` in plain text (Unicode superscripts): no mathtext to parse and lay out."""
+    if not value > 0:
+        return ""
+    exponent = int(round(np.log10(value)))
+    return "10" + str(exponent).translate(_SUPERSCRIPTS)
+
+
 def light_log_axis(ax, numticks: int = 7) -> None:
     """Give a log-scaled y axis few labelled ticks and no minor ticks (fast to redraw).
+
+    The labels read ``10⁻¹²`` as with matplotlib's default, but are plain text with Unicode
+    superscripts: mathtext labels cost more to draw than the rest of a small axes.
 
     Examples
     --------
@@ -37,10 +51,13 @@ def light_log_axis(ax, numticks: int = 7) -> None:
     >>> ax = Figure().add_subplot()
     >>> ax.set_yscale("log"); light_log_axis(ax); ax.get_yscale()
     'log'
+    >>> ax.yaxis.get_major_formatter()(1e-12)
+    '10⁻¹²'
     """
-    from matplotlib.ticker import LogLocator, NullLocator
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullLocator
 
     ax.yaxis.set_major_locator(LogLocator(numticks=numticks))
+    ax.yaxis.set_major_formatter(FuncFormatter(_power_of_ten_label))
     ax.yaxis.set_minor_locator(NullLocator())
     ax.grid(True, which="major", alpha=0.3)
 

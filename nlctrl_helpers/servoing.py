@@ -24,6 +24,7 @@ Examples
 
 from __future__ import annotations
 
+import math
 import time as _time
 from dataclasses import dataclass
 
@@ -31,7 +32,7 @@ import numpy as np
 
 from ._validate import finite_array, finite_scalar, positive
 from .camera_pose import Pose, _se3_exp
-from .spherical_camera import _jacobian, _project, project, wrap_angle
+from .spherical_camera import _jacobian, project, wrap_angle
 
 __all__ = [
     "target_points",
@@ -447,13 +448,32 @@ def _bearings(s) -> np.ndarray:
     return np.vstack([np.sin(th) * np.cos(ph), np.sin(th) * np.sin(ph), np.cos(th)])
 
 
-def _predicted_V(gains, P_hat, s_star, direction, wrap, min_range) -> np.ndarray:
-    """``V`` after moving the estimated points rigidly by ``exp(g * direction)``, per gain."""
-    g = gains[:, None]
+def _motion_basis(P_hat, direction):
+    """Rows that span the rigidly moved points for every gain: see :func:`_predicted_V`.
+
+    Moving by ``exp(g [direction])`` maps the points to ``dR' (P - dt)`` with
+    ``dR = I + a W + b W^2`` and ``dt = g v + b W v + c W^2 v`` (``a, b, c`` depend on ``g``).
+    Since ``W^3 = -theta^2 W``, this is a combination, with scalar coefficients per gain, of
+    the six fixed arrays ``P, W P, W^2 P, v, W v, W^2 v``: one matrix product evaluates all
+    gains at once.
+    """
     v, w = direction[:3], direction[3:]
-    theta = float(np.sqrt(w @ w))
     W = np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
     W2 = W @ W
+    n = P_hat.shape[1]
+    basis = np.empty((6, 3, n))
+    basis[0], basis[1], basis[2] = P_hat, W @ P_hat, W2 @ P_hat
+    basis[3], basis[4], basis[5] = v[:, None], (W @ v)[:, None], (W2 @ v)[:, None]
+    return basis.reshape(6, 3 * n), float(np.sqrt(w @ w))
+
+
+def _predicted_V(gains, basis, theta, s_star, wrap, min_range) -> np.ndarray:
+    """``V`` after moving the estimated points rigidly by ``exp(g * direction)``, per gain.
+
+    ``basis, theta`` come from :func:`_motion_basis`. With ``dR' = I - a W + b W^2`` and
+    ``W^3 = -theta^2 W``, ``dR' (P - dt) = P - a WP + b W^2 P - g v + beta W v + delta W^2 v``
+    with ``beta = a g - b + theta^2 (b^2 - a c)`` and ``delta = a b - c - b g + theta^2 b c``.
+    """
     gt = gains * theta
     if theta < 1e-9:
         a, b, c = gains, gains**2 / 2.0, gains**3 / 6.0
@@ -461,35 +481,49 @@ def _predicted_V(gains, P_hat, s_star, direction, wrap, min_range) -> np.ndarray
         a = np.sin(gt) / theta
         b = (1.0 - np.cos(gt)) / theta**2
         c = (gt - np.sin(gt)) / theta**3
-    dR = np.eye(3) + a[:, None, None] * W + b[:, None, None] * W2  # (G, 3, 3)
-    dt = g * v + b[:, None] * (W @ v) + c[:, None] * (W2 @ v)  # (G, 3)
-    P_next = np.einsum("gji,gjn->gin", dR, P_hat[None] - dt[:, :, None])  # dR' (P - dt)
-    r = np.sqrt(np.sum(P_next**2, axis=1))  # (G, N)
-    th = np.arccos(np.clip(P_next[:, 2] / np.maximum(r, 1e-300), -1.0, 1.0))
-    ph = np.arctan2(P_next[:, 1], P_next[:, 0])
+    t2 = theta * theta
+    coef = np.empty((gains.size, 6))
+    coef[:, 0], coef[:, 1], coef[:, 2], coef[:, 3] = 1.0, -a, b, -gains
+    coef[:, 4] = a * gains - b + t2 * (b * b - a * c)
+    coef[:, 5] = a * b - c - b * gains + t2 * b * c
+    P_next = (coef @ basis).reshape(gains.size, 3, -1)  # (G, 3, N)
+    x, y, z = P_next[:, 0], P_next[:, 1], P_next[:, 2]
+    r = np.sqrt(x * x + y * y + z * z)  # (G, N)
+    th = np.arccos(np.maximum(np.minimum(z / np.maximum(r, 1e-300), 1.0), -1.0))
     e_th = th - s_star[0::2]
-    e_ph = ph - s_star[1::2]
+    e_ph = np.arctan2(y, x) - s_star[1::2]
     if wrap:
-        e_ph = wrap_angle(e_ph)
-    V = np.sum(e_th**2, axis=1) + np.sum(e_ph**2, axis=1)
-    V[np.any(r < min_range, axis=1)] = np.inf
+        e_ph = 0.0 - (np.mod(np.pi - e_ph, 2.0 * np.pi) - np.pi)  # wrap_angle, inlined
+    V = np.einsum("gn,gn->g", e_th, e_th) + np.einsum("gn,gn->g", e_ph, e_ph)
+    V[(r < min_range).any(axis=1)] = np.inf
     return V
 
 
-def _lookahead_gamma(P_hat, s_star, direction, wrap, gamma_max, min_range) -> float:
+def _lookahead_grids(gamma_max):
+    """Return the grids of :func:`_lookahead_gamma`: 24 coarse gains, 21 fine ones per coarse gain.
+
+    They depend only on ``gamma_max``, so a run builds them once (the same numbers as calling
+    ``numpy.linspace`` at every step).
+    """
+    h = gamma_max / 24
+    coarse = np.linspace(h, gamma_max, 24)
+    fine = np.clip(np.linspace(coarse - h, coarse + h, 21, axis=1), gamma_max / 240, gamma_max)
+    return coarse, fine
+
+
+def _lookahead_gamma(P_hat, s_star, direction, wrap, gamma_max, min_range, grids=None) -> float:
     """Gain in (0, gamma_max] minimising the predicted V: a coarse grid, then a fine one.
 
     Ties (e.g. once ``e = 0``) go to the linear optimum ``min(1, gamma_max)``.
     """
-    coarse = np.linspace(gamma_max / 24, gamma_max, 24)
-    V = _predicted_V(coarse, P_hat, s_star, direction, wrap, min_range)
-    best = coarse[int(np.argmin(V))]
-    h = gamma_max / 24
-    fine = np.clip(np.linspace(best - h, best + h, 21), gamma_max / 240, gamma_max)
-    V = _predicted_V(fine, P_hat, s_star, direction, wrap, min_range)
-    best = int(np.argmin(V))
+    coarse, fine = _lookahead_grids(gamma_max) if grids is None else grids
+    basis, theta = _motion_basis(P_hat, direction)
     g_one = min(1.0, gamma_max)  # the linear model's optimum: keep it unless beaten clearly
-    V_one = _predicted_V(np.array([g_one]), P_hat, s_star, direction, wrap, min_range)[0]
+    V = _predicted_V(np.append(coarse, g_one), basis, theta, s_star, wrap, min_range)
+    V_one = V[-1]  # g_one is evaluated with the grid: one call
+    fine = fine[int(np.argmin(V[:-1]))]
+    V = _predicted_V(fine, basis, theta, s_star, wrap, min_range)
+    best = int(np.argmin(V))
     if not V[best] < V_one * (1.0 - 1e-6) - 1e-20:  # rounding noise near e = 0 is no reason
         return float(g_one)
     return float(fine[best])
@@ -624,62 +658,74 @@ def simulate_servo(
         raise ValueError(f"pose_star: {exc}") from None
     K = n_steps
     nan = np.nan
-    out = {
-        "s": np.full((2 * n, K + 1), nan),
-        "e": np.full((2 * n, K + 1), nan),
-        "V": np.full(K + 1, nan),
-        "u": np.full((6, K + 1), nan),
-        "gamma": np.full(K + 1, nan),
-        "predicted": np.full(K + 1, nan),
-        "cond": np.full(K + 1, nan),
-        "R": np.full((K + 1, 3, 3), nan),
-        "c": np.full((3, K + 1), nan),
-        "position_error": np.full(K + 1, nan),
-        "rotation_error": np.full(K + 1, nan),
-    }
+    s_out, e_out = np.full((2 * n, K + 1), nan), np.full((2 * n, K + 1), nan)
+    V_out, u_out = np.full(K + 1, nan), np.full((6, K + 1), nan)
+    gamma_out, predicted_out = np.full(K + 1, nan), np.full(K + 1, nan)
+    cond_out = np.full(K + 1, nan)
+    R_out, c_out = np.full((K + 1, 3, 3), nan), np.full((3, K + 1), nan)
     status, message = "ok", f"ran {K} steps"
     R, c = pose0.R.copy(), pose0.c.copy()
     R_star, c_star = pose_star.R, pose_star.c
+    # the loop runs per sample on arrays of a few points: every numpy call counts, so the checks
+    # are done on scalars (min / max) and the messages are built only when a check fails
+    svd = _small_svd()
+    pi, two_pi = np.pi, 2.0 * np.pi
+    colat_high = min(pi - pole_margin, max_colat)
+    noise_block, block_start = None, 0
+    gamma_max = min(gamma, 1.999)
+    lookahead_grids = _lookahead_grids(gamma_max) if gamma_rule == "lookahead" else None
     done = 0
     for k in range(K + 1):
+        R_out[k], c_out[:, k] = R, c
         Pc = R.T @ (P - c[:, None])
-        out["R"][k], out["c"][:, k] = R, c
-        out["position_error"][k] = float(np.linalg.norm(c - c_star))
-        cos_angle = (np.trace(R_star.T @ R) - 1.0) / 2.0
-        out["rotation_error"][k] = float(np.arccos(min(1.0, max(-1.0, cos_angle))))
-        if not np.all(np.isfinite(Pc)):
-            status, message = "error", f"step {k}: the camera pose is not finite"
+        r = np.sqrt(np.einsum("ij,ij->j", Pc, Pc))
+        if not (r.min() >= min_range and r.max() <= max_range):  # also catches NaN
+            if not np.all(np.isfinite(Pc)):
+                status, message = "error", f"step {k}: the camera pose is not finite"
+            else:
+                status = "escaped"
+                message = f"step {k}: {_range_problem(r, min_range, max_range)}"
             break
-        r = np.sqrt(np.sum(Pc**2, axis=0))
-        problem = _range_problem(r, min_range, max_range)
-        if problem is None:
-            s = _project(Pc, r)
-            problem = _sphere_problem(s, pole_margin, max_colat)
-        if problem is not None:
-            status, message = "escaped", f"step {k}: {problem}"
+        th = np.arccos(np.maximum(np.minimum(Pc[2] / r, 1.0), -1.0))
+        ph = np.arctan2(Pc[1], Pc[0])
+        s = np.empty(2 * n)
+        s[0::2], s[1::2] = th, ph
+        if ph.min() == -pi:  # atan2 gives [-pi, pi]; the convention is (-pi, pi]
+            s[1::2][ph == -pi] = pi
+        s += 0.0  # no negative zeros
+        if th.min() < pole_margin or th.max() > colat_high:
+            status, message = "escaped", f"step {k}: {_sphere_problem(s, pole_margin, max_colat)}"
             break
-        e = _error(s, s_star, wrap)
-        out["s"][:, k], out["e"][:, k], out["V"][k] = s, e, float(e @ e)
+        e = s - s_star
+        if wrap:
+            e[1::2] = 0.0 - (np.mod(pi - e[1::2], two_pi) - pi)  # wrap_angle, inlined
+        s_out[:, k], e_out[:, k], V_out[k] = s, e, float(e @ e)
         if k == K:
             break
-        s_meas = s
+        s_meas, e_meas = s, e
         if noise_std > 0:
-            s_meas = s + noise_std * rng.standard_normal(2 * n)
+            if noise_block is None or k - block_start >= noise_block.shape[0]:
+                # the same draws as one standard_normal(2N) per step, fetched in blocks
+                block_start = k
+                noise_block = rng.standard_normal((min(256, K - k), 2 * n))
+            s_meas = s + noise_std * noise_block[k - block_start]
             s_meas[1::2] = wrap_angle(s_meas[1::2])
             s_meas[0::2] = np.clip(s_meas[0::2], 1e-9, np.pi - 1e-9)
-        e_meas = _error(s_meas, s_star, wrap)
+            e_meas = _error(s_meas, s_star, wrap)
         r_hat = range_scale * r
         L_hat = _jacobian(s_meas[0::2], s_meas[1::2], r_hat)
-        U, sv, Vt = np.linalg.svd(L_hat, full_matrices=False)
-        rank_needed = min(L_hat.shape)
-        cond = float(sv[0] / sv[rank_needed - 1]) if sv[rank_needed - 1] > 0 else np.inf
-        out["cond"][k] = cond
+        U, sv, Vt = svd(L_hat)
+        cond = float(sv[0] / sv[-1]) if sv[-1] > 0 else np.inf
+        cond_out[k] = cond
         if cond > max_cond:
             status = "escaped"
             message = f"step {k}: the Jacobian is singular (condition number {cond:.3g})"
             break
-        keep = sv > sv[0] * 1e-12
-        direction = -(Vt[keep].T @ ((U[:, keep].T @ e_meas) / sv[keep]))  # -L^+ e
+        if sv[-1] > sv[0] * 1e-12:
+            direction = -(Vt.T @ ((U.T @ e_meas) / sv))  # -L^+ e
+        else:
+            keep = sv > sv[0] * 1e-12
+            direction = -(Vt[keep].T @ ((U[:, keep].T @ e_meas) / sv[keep]))
         if gamma_rule == "fixed":
             g = gamma
         elif gamma_rule == "notes":
@@ -687,20 +733,24 @@ def simulate_servo(
             g = 0.0 if not np.isfinite(g) else g
         else:
             P_hat = _bearings(s_meas) * r_hat
-            g = _lookahead_gamma(P_hat, s_star, direction, wrap, min(gamma, 1.999), min_range)
+            g = _lookahead_gamma(
+                P_hat, s_star, direction, wrap, gamma_max, min_range, lookahead_grids
+            )
         u = g * direction / dT
         scale = 1.0
         for part, limit in zip((u[:3], u[3:]), limits, strict=True):
-            size = float(np.linalg.norm(part))
-            if limit is not None and size > limit:
-                scale = min(scale, limit / size)
-        u = u * scale
+            if limit is not None:
+                size = math.sqrt(float(part @ part))
+                if size > limit:
+                    scale = min(scale, limit / size)
+        if scale != 1.0:
+            u = u * scale
         if not np.all(np.isfinite(u)):
             status, message = "error", f"step {k}: the control is not finite"
             break
-        out["u"][:, k], out["gamma"][k] = u, g * scale
+        u_out[:, k], gamma_out[k] = u, g * scale
         Lbar = L_hat @ u * dT
-        out["predicted"][k] = float(Lbar @ (Lbar + 2.0 * e_meas))
+        predicted_out[k] = float(Lbar @ (Lbar + 2.0 * e_meas))
         dR, dt = _se3_exp(u * dT)
         R, c = R @ dR, c + R @ dt
         done = k + 1
@@ -708,6 +758,19 @@ def simulate_servo(
             status = "budget"
             message = f"wall-clock budget of {max_wall:g} s ran out at step {done}"
             break
+    out = {
+        "s": s_out,
+        "e": e_out,
+        "V": V_out,
+        "u": u_out,
+        "gamma": gamma_out,
+        "predicted": predicted_out,
+        "cond": cond_out,
+        "R": R_out,
+        "c": c_out,
+        "position_error": np.sqrt(np.sum((c_out - c_star[:, None]) ** 2, axis=0)),
+        "rotation_error": _rotation_errors(R_out, R_star),
+    }
     return ServoRun(
         t=dT * np.arange(K + 1),
         **out,
@@ -717,6 +780,37 @@ def simulate_servo(
         dT=dT,
         wall_time=_time.perf_counter() - start,
     )
+
+
+def _small_svd():
+    """Return ``svd(L) -> (U, sv, Vt)`` (thin) with little per-call overhead.
+
+    LAPACK's ``dgesdd`` through scipy costs about half of ``numpy.linalg.svd`` on a ``2N x 6``
+    matrix; a failed decomposition falls back to numpy (which raises ``LinAlgError``).
+    """
+    try:
+        from scipy.linalg.lapack import dgesdd
+    except ImportError:  # pragma: no cover - scipy is a dependency
+        return lambda L: np.linalg.svd(L, full_matrices=False)
+
+    def svd(L):
+        U, sv, Vt, info = dgesdd(L, full_matrices=0)
+        if info != 0:
+            return np.linalg.svd(L, full_matrices=False)
+        return U, sv, Vt
+
+    return svd
+
+
+def _rotation_errors(R, R_star) -> np.ndarray:
+    """Angles (rad) from ``R_star`` to each ``R[k]``, from the chordal distance.
+
+    ``|R - R*|_F = 2 sqrt(2) sin(theta / 2)``; unlike ``arccos((tr(R*' R) - 1) / 2)`` this is
+    accurate for tiny angles (the arccos form cannot resolve angles below about 1.5e-8 rad).
+    NaN where ``R[k]`` is NaN.
+    """
+    chord = np.sqrt(np.sum((R - R_star) ** 2, axis=(1, 2)))
+    return 2.0 * np.arcsin(np.minimum(chord / (2.0 * np.sqrt(2.0)), 1.0))
 
 
 def _range_problem(r, min_range, max_range) -> str | None:

@@ -234,14 +234,31 @@ def image_jacobian(s, r) -> np.ndarray:
 
 
 def _jacobian(th, ph, r) -> np.ndarray:
-    """Stacked Jacobian from colatitudes, longitudes and ranges (no validation)."""
+    """Stacked Jacobian from colatitudes, longitudes and ranges (no validation).
+
+    Vectorised over the points: the twelve entries of a row block are computed for all points
+    at once and interleaved by one transpose (a servoing loop calls this at every step).
+    """
     ct, st, cp, sp_ = np.cos(th), np.sin(th), np.cos(ph), np.sin(ph)
-    L = np.zeros((th.size, 2, 6))
-    L[:, 0, 0], L[:, 0, 1], L[:, 0, 2] = -ct * cp / r, -ct * sp_ / r, st / r
-    L[:, 1, 0], L[:, 1, 1] = sp_ / (r * st), -cp / (r * st)
-    L[:, 0, 3], L[:, 0, 4] = sp_, -cp
-    L[:, 1, 3], L[:, 1, 4], L[:, 1, 5] = cp * ct / st, sp_ * ct / st, -1.0
-    return L.reshape(2 * th.size, 6)
+    rst = r * st
+    zero = np.zeros_like(ct)
+    entries = np.array(
+        [
+            -ct * cp / r,
+            -ct * sp_ / r,
+            st / r,
+            sp_,
+            -cp,
+            zero,
+            sp_ / rst,
+            -cp / rst,
+            zero,
+            cp * ct / st,
+            sp_ * ct / st,
+            zero - 1.0,
+        ]
+    )  # (12, N): row block i is entries[:, i] reshaped to (2, 6)
+    return entries.T.reshape(2 * ct.size, 6)
 
 
 def wrap_angle(angle):

@@ -107,6 +107,35 @@ def test_gamma_one_converges_quadratically():
     assert np.all(e[k + 1] <= 5.0 * e[k] ** 2)
 
 
+def test_pose_errors_match_the_pose_distance_and_resolve_tiny_angles():
+    P = target_points(4)
+    run = simulate_servo(P, start(0.5), gamma=0.5, n_steps=60)
+    for k in (0, 3, 10):
+        pose = Pose(run.R[k], run.c[:, k])
+        distance, angle = Pose.identity().distance(pose)
+        assert np.isclose(run.position_error[k], distance, rtol=1e-12)
+        assert np.isclose(run.rotation_error[k], angle, rtol=1e-9)
+    # the arccos form cannot go below ~1.5e-8 rad; the chordal form follows the convergence
+    assert run.rotation_error[-1] < 1e-13
+
+
+def test_lookahead_grids_and_noise_blocks_reproduce_the_per_step_computation():
+    from nlctrl_helpers.servoing import _lookahead_grids
+
+    h = 1.999 / 24
+    coarse, fine = _lookahead_grids(1.999)
+    assert np.array_equal(coarse, np.linspace(h, 1.999, 24))
+    for i in (0, 11, 23):
+        expected = np.clip(np.linspace(coarse[i] - h, coarse[i] + h, 21), 1.999 / 240, 1.999)
+        assert np.array_equal(fine[i], expected)
+    # noise drawn in blocks: the same numbers as one standard_normal(2N) per step
+    rng = np.random.default_rng(5)
+    per_step = np.concatenate([rng.standard_normal(8) for _ in range(300)])
+    rng = np.random.default_rng(5)
+    blocks = np.concatenate([rng.standard_normal((256, 8)).ravel(), rng.standard_normal(44 * 8)])
+    assert np.array_equal(per_step, blocks)
+
+
 def test_dT_only_scales_time_without_limits_but_not_with_them():
     a = simulate_servo(target_points(4), start(0.6), gamma=0.7, dT=0.1, n_steps=30)
     b = simulate_servo(target_points(4), start(0.6), gamma=0.7, dT=0.02, n_steps=30)
