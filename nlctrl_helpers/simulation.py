@@ -450,7 +450,7 @@ def simulate(
     atol: float = 1e-10,
     escape_norm: float = 1e6,
     max_steps: int = 100_000,
-    max_wall: float = 5.0,
+    max_wall: float = 30.0,
     max_step: float = np.inf,
     n_points: int = 501,
 ) -> Trajectory:
@@ -478,7 +478,10 @@ def simulate(
     max_steps : int
         Step budget.
     max_wall : float
-        Wall-clock budget in seconds.
+        Wall-clock budget in seconds: the run ends with status ``"budget"``
+        rather than hang. The default (30 s) only catches runaway runs; a live
+        panel passes a much smaller one. Results never depend on it unless it
+        runs out, and then the status says so.
     max_step : float
         Largest step the solver may take.
     n_points : int
@@ -580,7 +583,7 @@ def simulate_batch(
     atol: float = 1e-8,
     escape_norm: float = 1e6,
     max_steps: int = 100_000,
-    max_wall: float = 10.0,
+    max_wall: float = 30.0,
     max_step: float = np.inf,
     n_points: int = 201,
 ) -> Trajectory:
@@ -720,7 +723,7 @@ def simulate_sampled(
     rtol: float = 1e-8,
     atol: float = 1e-10,
     escape_norm: float = 1e6,
-    max_wall: float = 10.0,
+    max_wall: float = 30.0,
     points_per_period: int = 5,
 ) -> Trajectory:
     """Continuous plant, discrete controller with a zero-order hold of period ``period``.
@@ -857,7 +860,7 @@ def iterate_map(
     *,
     u=None,
     escape_norm: float = 1e6,
-    max_wall: float = 5.0,
+    max_wall: float = 30.0,
 ) -> Trajectory:
     """Iterate a discrete-time map ``x[k+1] = f(k, x[k], u[k], p)``.
 
