@@ -30,6 +30,7 @@ from functools import cache
 import numpy as np
 import sympy as sp
 
+from ._lambdify import lambdify
 from .adaptive_plant import REFERENCE_KINDS, T, reference_signal, second_order_symbols
 from .systems import Parameter, SymbolicSystem
 
@@ -189,7 +190,7 @@ def lyapunov_values(trajectory, params: dict | None = None) -> np.ndarray:
     pvals = dict(zip((p.name for p in system.params), system.resolve_params(params), strict=True))
     s = mrac_symbols()
     states = [s[n] for n in ("x", "x_m", "k", "l") if n in names]
-    fn = sp.lambdify(
+    fn = lambdify(
         [*states, s["a"], s["a_m"], s["gamma"]], mrac_lyapunov(with_reference), modules="numpy"
     )
     cols = [np.asarray(trajectory[str(v)], dtype=float) for v in states]

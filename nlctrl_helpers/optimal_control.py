@@ -38,9 +38,9 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
-import sympy as sp
 
 from ._blas_threads import single_blas_thread
+from ._lambdify import lambdify
 from ._validate import finite_array, finite_scalar
 from .linear_quadratic import _bounds_pair, _psd
 from .systems import SymbolicSystem
@@ -75,10 +75,10 @@ def _compile(system: SymbolicSystem):
         exprs = list(system.rhs) + list(a) + list(b)
         args = (system.time, *system.states, *system.inputs, *(p.symbol for p in system.params))
         try:
-            fn = sp.lambdify(args, exprs, modules="math", cse=True)
+            fn = lambdify(args, exprs, modules="math")
             fn(*[0.1 + 0.01 * i for i in range(len(args))])
         except (NameError, TypeError, AttributeError, KeyError):
-            fn = sp.lambdify(args, exprs, modules="numpy", cse=True)
+            fn = lambdify(args, exprs, modules="numpy")
         except (ArithmeticError, ValueError):
             pass  # singular at the probe point only
         _COMPILED[system] = fn
