@@ -25,8 +25,8 @@ def timed(fn, repeat):
     return statistics.median(times), max(times)
 
 
-def cold_import(repeat=5):
-    code = "import time; t=time.perf_counter(); import nlctrl_helpers; print(time.perf_counter()-t)"
+def cold_import(modules="nlctrl_helpers", repeat=5):
+    code = f"import time; t=time.perf_counter(); import {modules}; print(time.perf_counter()-t)"
     vals = [
         float(
             subprocess.run(
@@ -50,6 +50,11 @@ def main():
     rows = [
         ("cold import nlctrl_helpers", *cold_import(), 1.0),
         (
+            "cold import + first use (systems, simulation)",
+            *cold_import("nlctrl_helpers.systems, nlctrl_helpers.simulation"),
+            1.0,
+        ),
+        (
             "simulate: pendulum, 5 s, rtol 1e-8 (DOP853)",
             *timed(lambda: simulate(pendulum, [1.0, 0.0], 5.0), 30),
             0.005,
@@ -58,6 +63,11 @@ def main():
             "simulate_batch: 400 ICs, 5 s, rtol 1e-6",
             *timed(lambda: simulate_batch(pendulum, X0, 5.0), 10),
             0.030,
+        ),
+        (
+            "simulate_batch: 400 ICs, 228 escape (xi^4)",
+            *timed(lambda: simulate_batch(blowup, X0, 5.0), 3),
+            1.0,
         ),
     ]
     print(f"{'benchmark':48s} {'median':>10s} {'max':>10s} {'target':>10s}")
