@@ -57,6 +57,7 @@ NOTES_X0 = (1.8, 7.4)
 NOTES_T_FINAL = 5.0
 
 _DEFAULT_GAIN = (5.0, 0.1, 20.0)  # default, low, high of a gain slider
+_CLOSED_LOOP_NAME = "backstepping closed loop"
 
 
 # --------------------------------------------------------------------------- helpers
@@ -108,7 +109,10 @@ def saturate(expr, limit):
     Returns
     -------
     sympy expression
-        ``Max(-limit, Min(limit, expr))``.
+        ``Piecewise((-limit, expr < -limit), (limit, expr > limit), (expr, True))``,
+        the same function as ``Max(-limit, Min(limit, expr))``; a ``Piecewise``
+        compiles much faster (``Min`` and ``Max`` compare their arguments
+        symbolically whenever sympy rebuilds them).
 
     Examples
     --------
@@ -116,10 +120,32 @@ def saturate(expr, limit):
     >>> x = sp.Symbol("x", real=True)
     >>> saturate(-10 * x, 3).subs(x, 2)
     -3
+    >>> saturate(5, 3)
+    3
     """
     if not isinstance(limit, sp.Symbol):
         limit = sp.nsimplify(finite_scalar(limit, "limit", low=0.0, low_open=True), rational=True)
-    return sp.Max(-limit, sp.Min(limit, sp.sympify(expr)))
+    expr = sp.sympify(expr)
+    return sp.Piecewise((-limit, expr < -limit), (limit, expr > limit), (expr, True))
+
+
+def _check_identity(a, b, symbols, timeout: float):
+    """:func:`~nlctrl_helpers.symbolic.check_identity` of ``a == b``, exact shortcut first.
+
+    The design's identities hold by construction, and expanding ``a - b`` to 0
+    proves them exactly; that costs a few milliseconds, where the full check
+    (a simplification in a child process plus random points) costs tens. Only a
+    difference that does not expand to 0 gets the full check.
+    """
+    from .symbolic import check_identity
+
+    if isinstance(a, sp.MatrixBase) or isinstance(b, sp.MatrixBase):
+        diff = (sp.Matrix(a) - sp.Matrix(b)).applyfunc(sp.expand)
+        if diff.is_zero_matrix:
+            return check_identity(diff, diff, symbols, timeout=timeout)
+    elif sp.expand(sp.sympify(a) - sp.sympify(b)) == 0:
+        return check_identity(sp.S.Zero, sp.S.Zero, symbols, timeout=timeout)
+    return check_identity(a, b, symbols, timeout=timeout)
 
 
 # --------------------------------------------------------------------------- chains
@@ -254,7 +280,7 @@ class ChainDesign:
         )
 
     def closed_loop(
-        self, params: Sequence[Parameter] | None = None, name: str = "backstepping closed loop"
+        self, params: Sequence[Parameter] | None = None, name: str = _CLOSED_LOOP_NAME
     ) -> SymbolicSystem:
         """Return the closed loop, with outputs ``u`` (control effort), ``V`` and the ``z_i``.
 
@@ -277,7 +303,23 @@ class ChainDesign:
         >>> cl = backstep_chain([x1**2, 0], [x1, x2], u).closed_loop()
         >>> [p.name for p in cl.params], sorted(cl.outputs)
         (['k1', 'k2'], ['V', 'u', 'z1', 'z2'])
+
+        Without arguments every call returns the same system, so its numeric
+        functions are compiled once (by the first simulation) and then shared:
+
+        >>> c = backstep_chain([x1**2, 0], [x1, x2], u)
+        >>> c.closed_loop() is c.closed_loop()
+        True
         """
+        if params is None and name == _CLOSED_LOOP_NAME:
+            return self._default_closed_loop
+        return self._build_closed_loop(params, name)
+
+    @cached_property
+    def _default_closed_loop(self) -> SymbolicSystem:
+        return self._build_closed_loop(None, _CLOSED_LOOP_NAME)
+
+    def _build_closed_loop(self, params, name) -> SymbolicSystem:
         outputs = {str(self.input): self.law, "V": self.V_x}
         outputs.update({str(s): e for s, e in zip(self.z_symbols, self.z, strict=True)})
         return SymbolicSystem(
@@ -289,7 +331,11 @@ class ChainDesign:
         )
 
     def verify(self, timeout: float = 5.0) -> dict:
-        """Check the design symbolically (time-bounded) and at random points.
+        """Check the design: each identity is proved by expanding the difference to 0.
+
+        An identity that does not expand to 0 gets the full
+        :func:`~nlctrl_helpers.symbolic.check_identity` (a time-bounded
+        simplification and random points).
 
         Returns
         -------
@@ -306,7 +352,6 @@ class ChainDesign:
         {'z_dynamics': True, 'Vdot': True, 'inverse': True}
         """
         from .lyapunov import lie_derivative
-        from .symbolic import check_identity
 
         zx = sp.Matrix(self.z)
         f = self.closed_loop_rhs
@@ -319,9 +364,9 @@ class ChainDesign:
         )
         syms = self._all_symbols
         return {
-            "z_dynamics": check_identity(zdot, target, syms, timeout=timeout),
-            "Vdot": check_identity(vdot, vdot_target, syms, timeout=timeout),
-            "inverse": check_identity(inverse, sp.Matrix(self.states), syms, timeout=timeout),
+            "z_dynamics": _check_identity(zdot, target, syms, timeout),
+            "Vdot": _check_identity(vdot, vdot_target, syms, timeout),
+            "inverse": _check_identity(inverse, sp.Matrix(self.states), syms, timeout),
         }
 
     @property
@@ -653,7 +698,22 @@ class BacksteppingDesign:
         --------
         >>> sorted(toy_design().closed_loop().outputs)
         ['V', 'nu', 'z']
+
+        Without ``params`` every call returns the same system (compiled once):
+
+        >>> d = toy_design()
+        >>> d.closed_loop() is d.closed_loop()
+        True
         """
+        if params is None:
+            return self._default_closed_loop
+        return self._build_closed_loop(params)
+
+    @cached_property
+    def _default_closed_loop(self) -> SymbolicSystem:
+        return self._build_closed_loop(None)
+
+    def _build_closed_loop(self, params) -> SymbolicSystem:
         cl = self.chain.closed_loop(params)
         outputs = {str(self.nu): self.law, "V": self.chain.V_x, str(self.z): self.z_expr}
         return SymbolicSystem(
@@ -661,7 +721,7 @@ class BacksteppingDesign:
         )
 
     def verify(self, timeout: float = 5.0) -> dict:
-        """Check every step of the design (time-bounded sympy plus random points).
+        """Check every step of the design (expanded to 0, else sympy and random points).
 
         Returns
         -------
@@ -677,8 +737,6 @@ class BacksteppingDesign:
         >>> all(toy_design().verify().values())
         True
         """
-        from .symbolic import check_identity
-
         xi, eta, z, nu, k1, k2 = self.xi, self.eta, self.z, self.nu, self.k1, self.k2
         to_x = {z: self.z_expr}
         xi_dot = self.f + eta
@@ -686,7 +744,7 @@ class BacksteppingDesign:
         syms = (xi, eta, z, nu) + self.chain.gain_symbols + self.chain.model_symbols
 
         def same(a, b):
-            return check_identity(a, b, syms, timeout=timeout)
+            return _check_identity(a, b, syms, timeout)
 
         checks = {
             "virtual_loop": same(xi_dot.subs(eta, self.phi), -k1 * xi),

@@ -26,7 +26,7 @@ from ._validate import finite_array, finite_scalar
 from .backstepping import NOTES_GAINS, NOTES_T_FINAL, NOTES_X0, BacksteppingDesign, saturate
 from .panels import Panel
 from .simulation import simulate
-from .systems import Parameter
+from .systems import Parameter, SymbolicSystem
 
 __all__ = ["response_panel", "saturation_panel"]
 
@@ -46,6 +46,7 @@ def response_panel(
     *,
     x0_ranges: Sequence[tuple[float, float]] | None = None,
     gains: Sequence[Parameter] | None = None,
+    ylims: Sequence[tuple[float, float] | None] | None = None,
     n_points: int = 301,
     title: str = "",
     prompt: str = "",
@@ -65,6 +66,12 @@ def response_panel(
         One range per state: adds sliders ``<state>0`` for the initial state.
     gains : sequence of Parameter, optional
         Slider metadata of the gains (default 5 in [0.1, 20]).
+    ylims : sequence of three (low, high) or None, optional
+        Home vertical ranges of the states, ``z`` and effort plots (``None``:
+        fit the data). The view always contains its home range, so slider
+        moves whose curves stay inside it only redraw the lines (a fast blit,
+        no rescale); curves that leave it widen the view, which shrinks back
+        to the home range when they return.
     n_points : int
         Output points of each simulation.
     title, prompt : str
@@ -105,10 +112,22 @@ def response_panel(
             )
             ic_names.append(f"{name}0")
     gain_names = [p.name for p in cl.params]
+    homes = [None] * 3 if ylims is None else list(ylims)
+    if len(homes) != 3:
+        raise ValueError("ylims must give three entries (states, z, effort), each (low, high)")
+    for i, home in enumerate(homes):
+        if home is not None:
+            low, high = (finite_scalar(v, f"ylims[{i}]") for v in home)
+            if not low < high:
+                raise ValueError(f"ylims[{i}]: low ({low:g}) must be < high ({high:g})")
+            homes[i] = (low, high)
 
     def setup(fig):
         axes = fig.subplots(3, 1, sharex=True)
         t = np.linspace(0.0, t_final, n_points)
+        for ax, home in zip(axes, homes, strict=True):
+            if home is not None:  # an invisible line spanning the home range: autoscaling keeps it
+                ax.plot([0.0, t_final], home, color="none", linestyle="none", label="_home")
         lines = {}
         for n in names:
             lines[n] = axes[0].plot(t, np.zeros_like(t), label=n)[0]
@@ -150,6 +169,7 @@ def saturation_panel(
     *,
     gains: dict | None = None,
     u_max: Parameter | None = None,
+    system: SymbolicSystem | None = None,
     n_points: int = 401,
     xi_limits: tuple[float, float] = (-1.0, 6.0),
     title: str = "",
@@ -171,6 +191,11 @@ def saturation_panel(
         Gain values by name (default the notes' ``k1 = k2 = 5``).
     u_max : Parameter, optional
         Slider of the actuator limit (default 800 in [50, 2000]).
+    system : SymbolicSystem, optional
+        The saturated closed loop, if it is already built (e.g. with
+        :func:`~nlctrl_helpers.backstepping.saturate` in a notebook): it is used
+        as is, so its compiled functions are shared and not built again. Its
+        only parameter is the limit; ``u_max``, if given, must have its name.
     n_points : int
         Output points.
     xi_limits : tuple of float
@@ -194,14 +219,32 @@ def saturation_panel(
     (True, True)
     """
     gains = dict(NOTES_GAINS if gains is None else gains)
-    limit = u_max or Parameter(
-        "u_max", 800.0, 50.0, 2000.0, step=10.0, description="actuator limit |nu| <= u_max"
-    )
     t_final = finite_scalar(t_final, "t_final", low=0.0, low_open=True)
-    fixed = design.closed_loop().subs(gains)
-    law = saturate(fixed.outputs[str(design.nu)], limit.symbol)
-    sat = design.open_loop().close_loop({design.nu: law}, params=[limit])
-    free = simulate(fixed, x0, t_final, n_points=n_points)
+    closed = design.closed_loop()  # the same system on every call: compiled once
+    if system is None:
+        limit = u_max or Parameter(
+            "u_max", 800.0, 50.0, 2000.0, step=10.0, description="actuator limit |nu| <= u_max"
+        )
+        law = saturate(closed.subs(gains).outputs[str(design.nu)], limit.symbol)
+        sat = design.open_loop().close_loop({design.nu: law}, params=[limit])
+    else:
+        if len(system.params) != 1:
+            raise ValueError(
+                "system must have exactly one parameter, the actuator limit; "
+                f"got {[p.name for p in system.params]}"
+            )
+        limit = u_max or system.params[0]
+        if limit.name != system.params[0].name:
+            raise ValueError(
+                f"u_max is named {limit.name!r} but the system's limit is {system.params[0].name!r}"
+            )
+        sat = system
+    try:
+        free = simulate(
+            closed, x0, t_final, {str(k): v for k, v in gains.items()}, n_points=n_points
+        )
+    except ValueError:  # gains outside the slider ranges: substitute them instead
+        free = simulate(closed.subs(gains), x0, t_final, n_points=n_points)
 
     def setup(fig):
         ax_x, ax_u = fig.subplots(2, 1, sharex=True)

@@ -308,3 +308,39 @@ def test_exact_response_uniform_and_irregular_grids_agree():
     w0 = d.to_z(NOTES_X0, NOTES_GAINS)
     one_by_one = np.column_stack([expm(A * ti) @ w0 for ti in t_uniform])
     assert np.allclose(d.to_z(a, NOTES_GAINS), one_by_one, rtol=1e-12, atol=1e-12)
+
+
+def test_default_closed_loop_is_built_once():
+    d = toy_design()
+    assert d.closed_loop() is d.closed_loop()
+    assert d.chain.closed_loop() is d.chain.closed_loop()
+    custom = d.closed_loop([Parameter(K1, 1.0, 0.0, 2.0)])
+    assert custom is not d.closed_loop() and custom.parameter("k1").high == 2.0
+
+
+def test_identity_shortcut_falls_back_to_the_full_check():
+    from nlctrl_helpers.backstepping import _check_identity
+
+    quick = _check_identity(XI * (XI + 1), XI**2 + XI, (XI,), 5.0)  # expands to 0: a proof
+    assert quick.holds and quick.method == "symbolic"
+    trig = _check_identity(sp.sin(XI) ** 2 + sp.cos(XI) ** 2, 1, (XI,), 5.0)  # needs simplify
+    assert trig.holds
+    matrix = _check_identity(sp.Matrix([XI * (XI + 1), 1]), sp.Matrix([XI**2 + XI, 1]), (XI,), 5.0)
+    assert matrix.holds
+    wrong = _check_identity(sp.Matrix([XI, 1]), sp.Matrix([XI, 2]), (XI,), 5.0)
+    assert not wrong.holds
+
+
+def test_saturate_is_the_clipped_law():
+    u_max = sp.Symbol("u_max", positive=True)
+    law = toy_design().law
+    args = (XI, ETA, K1, K2, u_max)
+    fast = sp.lambdify(args, saturate(law, u_max))
+    clipped = sp.lambdify(args, sp.Max(-u_max, sp.Min(u_max, law)))
+    rng = np.random.default_rng(0)
+    for xi, eta, level in zip(
+        rng.uniform(-2, 2, 50), rng.uniform(-10, 10, 50), rng.uniform(1, 500, 50), strict=True
+    ):
+        assert fast(xi, eta, 5.0, 5.0, level) == clipped(xi, eta, 5.0, 5.0, level)
+    assert saturate(5, 3) == 3 and saturate(-5, 3) == -3
+    assert saturate(sp.Rational(1, 2), 3) == sp.Rational(1, 2)

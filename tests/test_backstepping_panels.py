@@ -1,10 +1,12 @@
 import numpy as np
 import pytest
 import sympy as sp
+from matplotlib.colors import to_hex
 
-from nlctrl_helpers.backstepping import NOTES_X0, backstep_chain, toy_design
+from nlctrl_helpers.backstepping import NOTES_X0, backstep_chain, saturate, toy_design
 from nlctrl_helpers.backstepping_panels import response_panel, saturation_panel
 from nlctrl_helpers.ode_checks import escape_time
+from nlctrl_helpers.systems import Parameter
 
 RANGES = [(-2.5, 2.5), (-15.0, 15.0)]
 
@@ -81,3 +83,47 @@ def test_saturation_panel_shows_escape_below_the_peak_effort(design):
     panel.set(u_max=2000.0)
     assert panel.status.startswith("converges") and not panel.artists["escape"].get_visible()
     panel.close()
+
+
+def test_home_ranges_keep_common_gain_moves_on_the_blit_path(design):
+    homes = [(-400.0, 20.0), (-5.0, 60.0), (-1600.0, 600.0)]
+    panel = response_panel(design, x0_ranges=RANGES, ylims=homes, backend="image")
+    lims = [ax.get_ylim() for ax in panel.fig.axes]
+    for (low, high), (home_low, home_high) in zip(lims, homes, strict=True):
+        assert low <= home_low and high >= home_high  # the view contains the home range
+    for move in [{"k1": 0.5}, {"k1": 5.0, "k2": 0.5}, {"k2": 5.0}, {"xi0": 0.5, "eta0": 0.0}]:
+        panel.set(**move)
+        assert panel.ok and panel.last_timing["full"] is False, move
+    assert [ax.get_ylim() for ax in panel.fig.axes] == lims
+    panel.set(xi0=1.8, eta0=7.4, k1=0.1)  # eta leaves the home range: the view widens
+    assert panel.ok and panel.last_timing["full"] is True
+    assert panel.fig.axes[0].get_ylim()[0] < lims[0][0]
+    panel.set(k1=5.0)  # back inside: the view shrinks back to the home range
+    assert panel.fig.axes[0].get_ylim() == pytest.approx(lims[0])
+    colors = [to_hex(panel.artists[n].get_color()) for n in ("xi", "eta")]
+    assert colors == ["#1f77b4", "#ff7f0e"]  # the invisible home lines take no colour
+    panel.close()
+
+
+def test_home_ranges_are_validated(design):
+    with pytest.raises(ValueError, match="three entries"):
+        response_panel(design, ylims=[(0.0, 1.0)], backend="image")
+    with pytest.raises(ValueError, match=r"ylims\[1\]: low"):
+        response_panel(design, ylims=[None, (1.0, 0.0), None], backend="image")
+
+
+def test_saturation_panel_reuses_a_given_system(design):
+    u_max = sp.Symbol("u_max", positive=True)
+    law = saturate(design.closed_loop().subs({"k1": 5.0, "k2": 5.0}).outputs["nu"], u_max)
+    limit = Parameter(u_max, 800.0, 50.0, 2000.0, step=50.0)
+    system = design.open_loop().close_loop({design.nu: law}, params=[limit])
+    panel = saturation_panel(design, system=system, backend="image")
+    assert panel.ok and panel.status.startswith("converges")
+    assert panel.controls["u_max"].step == 50.0  # the slider is the system's parameter
+    panel.set(u_max=300.0)
+    assert panel.status.startswith("escaped at t = ")
+    panel.close()
+    with pytest.raises(ValueError, match="is named 'limit'"):
+        saturation_panel(design, system=system, u_max=Parameter("limit", 1.0, 0.0, 2.0))
+    with pytest.raises(ValueError, match="exactly one parameter"):
+        saturation_panel(design, system=design.closed_loop(), backend="image")
