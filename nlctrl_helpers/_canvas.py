@@ -22,6 +22,7 @@ The result reaches the browser through one of two displays:
 
 from __future__ import annotations
 
+import asyncio
 import functools
 import importlib.util
 import io
@@ -212,6 +213,30 @@ def _fast_diff_canvas():
         """
 
         _NEEDS = ("_png_is_old", "_force_full", "_last_buff", "set_image_mode", "get_renderer")
+
+        def _handle_message(self, object, content, buffers):
+            super()._handle_message(object, content, buffers)
+            if content.get("type") in ("initialized", "refresh", "resize"):
+                # The browser view resizes its canvas asynchronously after these messages
+                # and then repaints from the last image it received, which may be a diff
+                # (changed pixels only). Send a full frame now and again shortly after,
+                # so the view always ends on a full frame.
+                self._send_full_frame()
+                try:
+                    loop = asyncio.get_running_loop()
+                except RuntimeError:
+                    loop = None
+                if loop is not None:
+                    loop.call_later(0.3, self._send_full_frame)
+                    loop.call_later(1.0, self._send_full_frame)
+
+        def _send_full_frame(self):
+            try:
+                self._force_full = True
+                self._png_is_old = True
+                self.manager.refresh_all()
+            except Exception:  # noqa: BLE001 - a closed canvas: nothing to repaint
+                pass
 
         def get_diff_image(self):
             if not all(hasattr(self, name) for name in self._NEEDS):

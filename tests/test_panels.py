@@ -543,3 +543,26 @@ def test_panel_with_simulation_and_phase_portrait():
     assert panel.ok
     # the quiver (static background) is not among the redrawn artists
     assert panel.artists["pp"].field not in panel._blitter.artists
+
+
+def test_ipympl_view_initialisation_gets_a_full_frame():
+    # the browser view repaints from the last image it got after sizing its canvas; a diff
+    # frame (changed pixels only) there would leave a figure without axes: send full ones
+    import numpy as np
+
+    from nlctrl_helpers.panels import Panel
+
+    t = np.linspace(0, 1, 20)
+    panel = Panel(
+        {"a": (1.0, 0.0, 2.0)},
+        lambda fig: fig.add_subplot().plot(t, t)[0],
+        lambda v, line: line.set_ydata(v["a"] * t),
+        backend="ipympl",
+    )
+    canvas = panel.fig.canvas
+    sent = []
+    canvas.send_binary = lambda data: sent.append(canvas._current_image_mode)
+    panel.set(a=1.5)
+    canvas._handle_message(canvas, {"type": "initialized"}, [])
+    assert sent and sent[-1] == "full"
+    panel.close()

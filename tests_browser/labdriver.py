@@ -70,7 +70,9 @@ class LabServer:
         return f"http://127.0.0.1:{self.port}"
 
     def url(self, notebook: str) -> str:
-        return f"{self.base}/lab/tree/{notebook}?token={self.token}"
+        # a fresh, empty workspace per notebook: nothing restored from earlier pages
+        workspace = "nb-" + "".join(c if c.isalnum() else "-" for c in notebook)
+        return f"{self.base}/lab/workspaces/{workspace}/tree/{notebook}?reset&token={self.token}"
 
     def __enter__(self):
         self.tmp = pathlib.Path(tempfile.mkdtemp(prefix="nlctrl-lab-"))
@@ -145,16 +147,40 @@ def launch_browser(playwright):
 
 
 # JavaScript run in the page ------------------------------------------------------------
-_JS_READY = """() => {
+_JS_FIND = """(path) => {
   const app = window.jupyterapp;
-  if (!app || !app.shell) return false;
-  const w = app.shell.currentWidget;
-  return !!(w && w.sessionContext && w.sessionContext.session &&
-            w.sessionContext.session.kernel && w.content && w.content.widgets.length);
+  if (!app || !app.shell) return null;
+  for (const w of app.shell.widgets('main')) {
+    if (w.context && w.context.path === path) return w;
+  }
+  return null;
 }"""
 
-_JS_STATE = """() => {
-  const w = window.jupyterapp.shell.currentWidget;
+_JS_READY = """(path) => {
+  const w = (__FIND__)(path);
+  return !!(w && w.sessionContext && w.sessionContext.session &&
+            w.sessionContext.session.kernel && w.content && w.content.widgets.length);
+}""".replace("__FIND__", _JS_FIND)
+
+_JS_IDLE = """(path) => {
+  const w = (__FIND__)(path);
+  return !!(w && w.sessionContext.session.kernel.status === 'idle');
+}""".replace("__FIND__", _JS_FIND)
+
+_JS_RUN_ALL = """async (path) => {
+  const app = window.jupyterapp;
+  const w = (__FIND__)(path);
+  app.shell.activateById(w.id);
+  await app.commands.execute('notebook:run-all-cells');
+}""".replace("__FIND__", _JS_FIND)
+
+_JS_SHUTDOWN = """async (path) => {
+  const w = (__FIND__)(path);
+  if (w && w.sessionContext) await w.sessionContext.shutdown();
+}""".replace("__FIND__", _JS_FIND)
+
+_JS_STATE = """(path) => {
+  const w = (__FIND__)(path);
   const kernel = w.sessionContext.session && w.sessionContext.session.kernel;
   const cells = w.content.widgets;
   let pending = 0, errors = [];
@@ -171,7 +197,7 @@ _JS_STATE = """() => {
     }
   });
   return {status: kernel ? kernel.status : 'none', pending, errors, n: cells.length};
-}"""
+}""".replace("__FIND__", _JS_FIND)
 
 # a cheap fingerprint of what the figure shows: canvas pixels, or the image source
 _JS_FINGERPRINT = """(el) => {
@@ -217,15 +243,21 @@ class NotebookPage:
 
     def open(self, timeout: float = 90.0):
         self.page.goto(self.server.url(self.notebook), wait_until="domcontentloaded")
-        self.page.wait_for_function(_JS_READY, timeout=timeout * 1000, polling=250)
+        self.page.wait_for_function(
+            _JS_READY, arg=self.notebook, timeout=timeout * 1000, polling=250
+        )
         # the kernel must be idle before "run all" so the first cell is not dropped
         self.page.wait_for_function(
-            "() => window.jupyterapp.shell.currentWidget.sessionContext.session.kernel"
-            ".status === 'idle'",
-            timeout=timeout * 1000,
-            polling=250,
+            _JS_IDLE, arg=self.notebook, timeout=timeout * 1000, polling=250
         )
         return self
+
+    def shutdown(self) -> None:
+        """Shut the notebook's kernel down (keeps later notebooks fast)."""
+        try:
+            self.page.evaluate(_JS_SHUTDOWN, self.notebook)
+        except Exception:  # noqa: BLE001 - best effort; the server stops all kernels at the end
+            pass
 
     def run_all(self, timeout: float = 120.0) -> dict:
         self.page.evaluate("() => window.jupyterapp.commands.execute('notebook:run-all-cells')")
@@ -233,12 +265,15 @@ class NotebookPage:
         state = {}
         time.sleep(0.5)
         while time.time() < deadline:
-            state = self.page.evaluate(_JS_STATE)
+            state = self.page.evaluate(_JS_STATE, self.notebook)
             if state["errors"]:
                 return state
             if state["pending"] == 0 and state["status"] == "idle":
-                time.sleep(0.5)  # let the last outputs and widget views render
-                return self.page.evaluate(_JS_STATE)
+                # idle twice, 0.5 s apart: panel updates scheduled by the last cells are done
+                time.sleep(0.5)
+                again = self.page.evaluate(_JS_STATE, self.notebook)
+                if again["errors"] or (again["pending"] == 0 and again["status"] == "idle"):
+                    return again
             time.sleep(0.25)
         state["errors"] = state.get("errors", []) + [f"not finished after {timeout:.0f} s"]
         return state
@@ -254,6 +289,17 @@ class NotebookPage:
 
     def fingerprint(self, panel) -> str:
         return self.figure(panel).evaluate(_JS_FINGERPRINT)
+
+    def ink_fraction(self, panel) -> float:
+        """Fraction of dark pixels in the figure as shown: axes, ticks and labels give
+        about 1 %; a figure that lost its background (lines only) far less."""
+        import io
+
+        import matplotlib.image as mpimg
+
+        png = self.figure(panel).screenshot()
+        img = mpimg.imread(io.BytesIO(png), format="png")
+        return float((img[..., :3].mean(axis=2) < 0.35).mean())
 
     def status_text(self, panel) -> str:
         return panel.locator(".nlctrl-status").first.inner_text()

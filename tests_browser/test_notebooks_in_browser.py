@@ -15,6 +15,13 @@ NOTEBOOKS = sorted(p.name for p in (ROOT / "notebooks").glob("*.ipynb"))
 @pytest.mark.parametrize("name", NOTEBOOKS)
 def test_notebook_runs_and_its_panel_repaints(lab, page, screenshots, name):
     nb = NotebookPage(page, lab, name).open()
+    try:
+        _run_and_move_the_panel(nb, page, screenshots, name)
+    finally:
+        nb.shutdown()
+
+
+def _run_and_move_the_panel(nb, page, screenshots, name):
     state = nb.run_all()
     stem = pathlib.Path(name).stem
     page.screenshot(path=str(screenshots / f"{stem}.png"), full_page=False)
@@ -34,5 +41,7 @@ def test_notebook_runs_and_its_panel_repaints(lab, page, screenshots, name):
     nb.drag_slider(panel, dx=60)
     assert nb.wait_for_change(panel, after_keys), "the plot did not change after a drag"
     panel.screenshot(path=str(screenshots / f"{stem}-panel.png"))
+    # the repainted figure still has its axes and labels, not only the changed lines
+    assert nb.ink_fraction(panel) > 0.005, "the figure lost its background after redraws"
     status = nb.status_text(panel)
     assert "failed" not in status and "error" not in status.lower(), status
