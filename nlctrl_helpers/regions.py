@@ -62,8 +62,8 @@ class BasinEstimate:
     --------
     >>> from nlctrl_helpers.stability_examples import reversed_van_der_pol
     >>> b = basin_grid(reversed_van_der_pol(), (-3, 3), (-3, 3), n=5)
-    >>> b.converged.reshape(b.shape)[2, 2], b.escaped.reshape(b.shape)[0, 0]
-    (np.True_, np.True_)
+    >>> bool(b.converged.reshape(b.shape)[2, 2]), bool(b.escaped.reshape(b.shape)[0, 0])
+    (True, True)
     """
 
     X0: np.ndarray

@@ -116,8 +116,8 @@ class PathArtists:
     >>> fig = Figure(); ax = fig.add_subplot()
     >>> art = draw_path(ax, np.array([[1.0, 0.0], [0.0, 0.0], [0.0, 0.0]]))
     >>> art.update(np.array([[2.0, 1.0], [1.0, 1.0], [0.0, 0.0]]))
-    >>> list(art.start.get_xdata())
-    [np.float64(2.0)]
+    >>> [float(v) for v in art.start.get_xdata()]
+    [2.0]
     """
 
     line: Line2D

@@ -52,8 +52,8 @@ class Family:
     Examples
     --------
     >>> f = Family(np.ones(1), np.arange(2.0), np.zeros((1, 2)), np.ones(1, bool), -np.ones(1))
-    >>> f.stable.all()
-    np.True_
+    >>> bool(f.stable.all())
+    True
     """
 
     values: np.ndarray
