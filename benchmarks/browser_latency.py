@@ -33,6 +33,7 @@ def main(names=None):
             state = nb.run_all()
             if state["errors"]:
                 rows.append((name, None, None, "run-all failed"))
+                nb.shutdown()
                 continue
             panel = nb.panel(0)
             samples = []
@@ -42,6 +43,7 @@ def main(names=None):
                 if lat is not None:
                     samples.append(lat)
                 time.sleep(0.15)
+            nb.shutdown()
             page.context.close()
             if samples:
                 rows.append((name, statistics.median(samples), max(samples), f"{len(samples)}"))
