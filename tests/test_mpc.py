@@ -93,13 +93,25 @@ def test_replanning_rejects_model_mismatch_and_a_push():
     assert calls.ok
 
 
-def test_warm_start_saves_iterations():
+def test_warm_start_begins_next_to_the_answer():
+    # Why warm starts save work, as a fact about the problem rather than an iteration count
+    # (those change with the scipy release and the BLAS kernel): by Bellman's principle the
+    # tail of the optimal plan is nearly optimal one step later, a zero plan is not.
     pend, _, _ = pendulum_setup()
     prob = FiniteHorizonProblem(pend, 15, R=0.1, u_bounds=(-5, 5))
-    warm = run_mpc(prob, [0.2, 0.0], 30)
-    cold = run_mpc(prob, [0.2, 0.0], 30, warm_start=False)
+    x0 = np.array([0.2, 0.0])
+    first = prob.solve(x0)
+    x1 = prob.rollout(x0, first.u)[:, 1]
+    shifted = np.hstack([first.u[:, 1:], first.u[:, -1:]])  # run_mpc's warm start
+    best = prob.solve(x1, shifted)
+    gap_warm = prob.cost(x1, shifted) - best.cost
+    gap_cold = prob.cost(x1, np.zeros_like(shifted)) - best.cost
+    assert first.ok and best.ok
+    assert -1e-9 <= gap_warm < 0.01 * gap_cold
+    # and warm and cold MPC give the same closed loop
+    warm = run_mpc(prob, x0, 30)
+    cold = run_mpc(prob, x0, 30, warm_start=False)
     assert warm.ok and cold.ok and np.allclose(warm.x, cold.x, atol=1e-4)
-    assert warm.nit[1:].mean() < 0.8 * cold.nit[1:].mean()
 
 
 def test_failures_are_reported_not_hidden():

@@ -222,3 +222,25 @@ def test_bad_system_and_shapes():
         prob.solve([0.1, 0.0], np.zeros((1, 4)))
     with pytest.raises(ValueError, match="max_iter must be an integer >= 1"):
         prob.solve([0.1, 0.0], max_iter=0)
+
+
+def test_cold_start_status_tells_the_truth_whatever_slsqp_does():
+    # Notebook 02's pitfall. From u = 0 the pendulum rollout is far outside the feasible set
+    # (a fact about the model); whether SLSQP then recovers depends on the BLAS kernel (it
+    # converges with OpenBLAS's SkylakeX kernel and stops infeasible with Haswell's), so the
+    # only thing to assert is that the status describes the plan it comes with.
+    pend = inverted_pendulum()
+    ocp = FiniteHorizonProblem(
+        pend, 25, Q=np.eye(2), R=0.1, u_bounds=(-5, 5), x_bounds=([-np.inf, -0.3], [np.inf, 0.3])
+    )
+    x0, zero = np.array([0.4, 0.0]), np.zeros((1, 25))
+    assert ocp.constraint_violation(x0, zero) > 5 * 0.3
+    cold = ocp.solve(x0, zero)
+    assert np.isclose(cold.max_violation, ocp.constraint_violation(x0, cold.u), atol=1e-12)
+    assert np.isclose(cold.cost, ocp.cost(x0, cold.u))
+    if cold.ok:
+        assert cold.max_violation <= 1e-6 and verify_optimality(ocp, x0, cold.u).passed
+    else:
+        assert cold.status in ("infeasible", "max_iter", "failed") and cold.message
+        if cold.status == "infeasible":
+            assert cold.max_violation > 1e-6 and not verify_optimality(ocp, x0, cold.u).passed
