@@ -2,12 +2,15 @@
 #   make lab   - open JupyterLab on the course notebooks
 #   make test  - lint, unit tests, and every notebook executed under nbval
 # Pick another interpreter with e.g. `make test PYTHON=python3.12`.
+# Both install the locked versions of requirements.txt (hashed, made by `make lock`), so
+# every student and CI get the same packages all semester.
 
 PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
-BSTAMP := $(VENV)/.browser-stamp
+# what the venv installs: the lock by default; test-latest / test-oldest pass their own
+REQS   ?= requirements.txt
 CHROMIUM ?= /usr/bin/chromium
 NB     ?= notebooks
 PORT   ?= 8888
@@ -16,7 +19,8 @@ NBVAL_ARGS ?= -n 2 --dist loadfile
 # JupyterLab refuses to run as root (containers, CI) unless told it may
 ROOT_FLAG := $(shell [ "$$(id -u)" = 0 ] && echo --allow-root)
 
-.PHONY: lab test lint unit notebooks test-notebook test-browser browser-latency my-copy html venv clean help
+.PHONY: lab test lint unit notebooks test-notebook test-browser browser-latency my-copy html venv \
+        lock test-latest test-oldest clean help
 
 help:
 	@echo "make lab    open JupyterLab on notebooks/ (sets up .venv first)"
@@ -25,10 +29,13 @@ help:
 	@echo "make my-copy  copy the notebooks into my-work/ (never overwritten by updates)"
 	@echo "make html     execute the notebooks and render the static HTML book in build/html/"
 	@echo "make test-browser   every notebook in JupyterLab in headless Chromium (needs chromium)"
+	@echo "make lock     re-resolve requirements.txt (the hashed lock) from pyproject.toml"
+	@echo "make test-latest  the whole suite in .venv-latest with the newest releases allowed"
+	@echo "make test-oldest  the whole suite in .venv-oldest at the lower bounds (Python 3.10)"
 
 venv: $(STAMP)
 
-$(STAMP): pyproject.toml
+$(STAMP): pyproject.toml $(REQS)
 	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info >= (3, 10) else 1)' 2>/dev/null || { \
 	  echo "nlctrl needs Python >= 3.10, but '$(PYTHON)' is $$($(PYTHON) --version 2>&1)."; \
 	  echo "Install a newer Python, or point make at one: make test PYTHON=python3.11"; exit 1; }
@@ -39,7 +46,9 @@ $(STAMP): pyproject.toml
 	    echo "On Debian/Ubuntu install it first: sudo apt-get install python3-venv"; exit 1; }; \
 	fi
 	"$(BIN)/python" -m pip install --quiet --upgrade pip
-	"$(BIN)/python" -m pip install --quiet -e ".[test]"
+	"$(BIN)/python" -m pip install --quiet --require-hashes --no-deps -r "$(REQS)"
+	"$(BIN)/python" -m pip install --quiet --no-deps -e .
+	"$(BIN)/python" -m pip check
 	@touch "$(STAMP)"
 
 lab: $(STAMP)
@@ -50,17 +59,13 @@ lab: $(STAMP)
 my-copy: $(STAMP)
 	"$(BIN)/python" -m nlctrl_helpers my-copy --course notebooks --dest my-work
 
-$(BSTAMP): $(STAMP)
-	"$(BIN)/python" -m pip install --quiet -e ".[test,browser]"
-	@touch "$(BSTAMP)"
-
 # Real-browser tests: JupyterLab on a temporary copy of notebooks/, driven by Playwright
 # in the system's Chromium (Debian: apt-get install chromium). Not part of `make test`.
-test-browser: $(BSTAMP)
+test-browser: $(STAMP)
 	@[ -x "$(CHROMIUM)" ] || { echo "Chromium not found at $(CHROMIUM) (Debian: apt-get install chromium; or set CHROMIUM=...)"; exit 1; }
 	NLCTRL_CHROMIUM="$(CHROMIUM)" "$(BIN)/pytest" -q -p no:cacheprovider tests_browser
 
-browser-latency: $(BSTAMP)
+browser-latency: $(STAMP)
 	NLCTRL_CHROMIUM="$(CHROMIUM)" "$(BIN)/python" benchmarks/browser_latency.py
 
 html: $(STAMP)
@@ -81,5 +86,52 @@ test-notebook: $(STAMP)
 
 test: lint unit notebooks
 
+# ---- the lock and the newest / oldest checks --------------------------------------------
+# uv resolves (pinned here, so a refresh does not depend on uv's release); pip installs.
+UV_VERSION ?= 0.13.15
+TOOLS  := .venv-tools
+UV     := $(TOOLS)/bin/uv
+EXTRAS := --extra test --extra browser
+OLDEST_PYTHON ?= $(shell command -v python3.10 >/dev/null 2>&1 && echo python3.10 || echo $(PYTHON))
+
+$(UV):
+	$(PYTHON) -m venv "$(TOOLS)"
+	"$(TOOLS)/bin/python" -m pip install --quiet "uv==$(UV_VERSION)" packaging
+
+# One universal lock for every Python >= 3.10 and every OS: uv splits a package only where
+# a release drops a Python (then each Python minor gets one fixed set).
+lock: $(UV) | build/envs
+	"$(UV)" pip compile pyproject.toml $(EXTRAS) --universal --python-version 3.10 \
+	  --generate-hashes --upgrade --custom-compile-command "make lock" --quiet \
+	  -o build/envs/lock.txt
+	{ echo "# The course's lock: every package it installs, at one version (per Python minor,"; \
+	  echo "# where a release drops a Python), with hashes. make lab / make test, Binder"; \
+	  echo "# (repo2docker) and JupyterHub all install this file. Do not edit it by hand."; \
+	  cat build/envs/lock.txt; } > requirements.txt
+	"$(TOOLS)/bin/python" -m nlctrl_helpers.tools.versions lock requirements.txt environment.md
+
+build/envs:
+	mkdir -p build/envs
+
+# Newest releases pyproject.toml allows, resolved now for this machine's Python.
+test-latest: $(UV) | build/envs
+	"$(UV)" pip compile pyproject.toml $(EXTRAS) --python "$$(command -v $(PYTHON))" \
+	  --generate-hashes --upgrade --no-header --quiet -o build/envs/latest.txt
+	rm -rf .venv-latest
+	$(MAKE) --no-print-directory test VENV=.venv-latest REQS=build/envs/latest.txt
+	.venv-latest/bin/python -m nlctrl_helpers.tools.versions record newest environment.md \
+	  "full make test (lint, unit tests, notebooks)"
+
+# The lower bounds: every direct dependency at the oldest version pyproject.toml allows,
+# on the oldest Python (3.10 where it is installed).
+test-oldest: $(UV) | build/envs
+	"$(UV)" pip compile pyproject.toml $(EXTRAS) --python "$$(command -v $(OLDEST_PYTHON))" \
+	  --resolution lowest-direct --generate-hashes --no-header --quiet -o build/envs/oldest.txt
+	rm -rf .venv-oldest
+	$(MAKE) --no-print-directory test VENV=.venv-oldest REQS=build/envs/oldest.txt \
+	  PYTHON=$(OLDEST_PYTHON)
+	.venv-oldest/bin/python -m nlctrl_helpers.tools.versions record oldest environment.md \
+	  "full make test (lint, unit tests, notebooks)"
+
 clean:
-	rm -rf "$(VENV)" build .pytest_cache .ruff_cache
+	rm -rf "$(VENV)" .venv-latest .venv-oldest "$(TOOLS)" build .pytest_cache .ruff_cache
