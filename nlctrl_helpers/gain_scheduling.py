@@ -80,6 +80,10 @@ class Airframe:
     zeta: float = 0.7
 
 
+#: the course's airframe (the notes' numbers); frozen, so safe as a default argument
+NOTES_AIRFRAME = Airframe()
+
+
 def air_density(h) -> float:
     """Air density in kg/m^3 of an isothermal atmosphere, ``1.225 exp(-h / 8500 m)``.
 
@@ -104,7 +108,7 @@ def dynamic_pressure(V, h) -> float:
     return 0.5 * air_density(h) * V**2 / 1000.0
 
 
-def design_gains(qbar, airframe: Airframe = Airframe()) -> tuple[float, float, float]:
+def design_gains(qbar, airframe: Airframe = NOTES_AIRFRAME) -> tuple[float, float, float]:
     """Gains ``(kp, kd, kr)`` of the frozen-``qbar`` pole-placement design.
 
     Parameters
@@ -133,7 +137,7 @@ def design_gains(qbar, airframe: Airframe = Airframe()) -> tuple[float, float, f
 
 
 def frozen_closed_loop(
-    qbar, gains, eta: float = 1.0, airframe: Airframe = Airframe()
+    qbar, gains, eta: float = 1.0, airframe: Airframe = NOTES_AIRFRAME
 ) -> np.ndarray:
     """Closed-loop matrix (states ``theta, q, delta, delta_dot``) for frozen ``qbar`` and gains.
 
@@ -158,7 +162,7 @@ def frozen_closed_loop(
     )
 
 
-def frozen_growth_rate(qbar, gains, eta: float = 1.0, airframe: Airframe = Airframe()) -> float:
+def frozen_growth_rate(qbar, gains, eta: float = 1.0, airframe: Airframe = NOTES_AIRFRAME) -> float:
     """Largest real part of the frozen closed-loop eigenvalues (> 0: unstable), in 1/s.
 
     Examples
@@ -233,7 +237,7 @@ def scheduled_pitch_system(
     mode: str = "interpolate",
     design_points: tuple = DESIGN_POINTS,
     fixed_at: float = 2.0,
-    airframe: Airframe = Airframe(),
+    airframe: Airframe = NOTES_AIRFRAME,
 ) -> SymbolicSystem:
     """Build the gain-scheduled pitch loop flying :func:`manoeuvre_qbar`.
 
