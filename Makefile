@@ -92,7 +92,9 @@ UV_VERSION ?= 0.13.15
 TOOLS  := .venv-tools
 UV     := $(TOOLS)/bin/uv
 EXTRAS := --extra test --extra browser
-OLDEST_PYTHON ?= $(shell command -v python3.10 >/dev/null 2>&1 && echo python3.10 || echo $(PYTHON))
+# the oldest Python the course supports: python3.10 on PATH, or pyenv's, else $(PYTHON)
+OLDEST_PYTHON ?= $(or $(shell for p in python3.10 $$HOME/.pyenv/versions/3.10*/bin/python3.10; do \
+  "$$p" -c "" >/dev/null 2>&1 && { echo "$$p"; break; }; done),$(PYTHON))
 
 $(UV):
 	$(PYTHON) -m venv "$(TOOLS)"
