@@ -13,9 +13,14 @@ import time
 
 import numpy as np
 
-from nlctrl_helpers.backstepping import NOTES_GAINS, NOTES_T_FINAL, NOTES_X0, toy_design
-from nlctrl_helpers.backstepping_panels import response_panel
-from nlctrl_helpers.ode_checks import compare_solvers
+from nlctrl_helpers.course.nb05_backstepping.backstepping import (
+    NOTES_GAINS,
+    NOTES_T_FINAL,
+    NOTES_X0,
+    toy_design,
+)
+from nlctrl_helpers.course.nb05_backstepping.backstepping_panels import response_panel
+from nlctrl_helpers.course.nb05_backstepping.ode_checks import compare_solvers
 
 
 def main():

@@ -12,8 +12,8 @@ import time
 import numpy as np
 import sympy as sp
 
-from nlctrl_helpers.simulation import simulate, simulate_batch
-from nlctrl_helpers.systems import SymbolicSystem
+from nlctrl_helpers.core.simulation import simulate, simulate_batch
+from nlctrl_helpers.core.systems import SymbolicSystem
 
 
 def timed(fn, repeat):
@@ -51,7 +51,7 @@ def main():
         ("cold import nlctrl_helpers", *cold_import(), 1.0),
         (
             "cold import + first use (systems, simulation)",
-            *cold_import("nlctrl_helpers.systems, nlctrl_helpers.simulation"),
+            *cold_import("nlctrl_helpers.core.systems, nlctrl_helpers.core.simulation"),
             1.0,
         ),
         (

@@ -12,14 +12,14 @@ import time
 import numpy as np
 import sympy as sp
 
-from nlctrl_helpers.lyapunov import (
+from nlctrl_helpers.core.lyapunov import (
     check_definite,
     decrease_region_estimate,
     jacobian_at,
     lie_derivative,
     solve_continuous_lyapunov,
 )
-from nlctrl_helpers.symbolic import bounded_simplify, check_identity
+from nlctrl_helpers.core.symbolic import bounded_simplify, check_identity
 
 
 def timed(label, func, repeat):

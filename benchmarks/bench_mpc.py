@@ -23,7 +23,7 @@ import argparse  # noqa: E402
 import platform  # noqa: E402
 import time  # noqa: E402
 
-from nlctrl_helpers.mpc import solve_time_study  # noqa: E402
+from nlctrl_helpers.course.nb02_optimisation_mpc.mpc import solve_time_study  # noqa: E402
 
 
 def main() -> None:

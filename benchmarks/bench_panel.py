@@ -19,9 +19,9 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from scipy.integrate import solve_ivp
 
-from nlctrl_helpers._canvas import Blitter, png_bytes
-from nlctrl_helpers.panels import Panel
-from nlctrl_helpers.plots import plot_time_response
+from nlctrl_helpers.widgets._canvas import Blitter, png_bytes
+from nlctrl_helpers.widgets.panels import Panel
+from nlctrl_helpers.widgets.plots import plot_time_response
 
 TARGET_MS = 25.0
 T = np.linspace(0.0, 5.0, 501)
@@ -45,8 +45,8 @@ def nlctrl_simulator():
     try:
         import sympy as sp
 
-        from nlctrl_helpers.simulation import simulate
-        from nlctrl_helpers.systems import Parameter, SymbolicSystem
+        from nlctrl_helpers.core.simulation import simulate
+        from nlctrl_helpers.core.systems import Parameter, SymbolicSystem
     except ImportError:
         return None
     q, w = sp.symbols("q w")

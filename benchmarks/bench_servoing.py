@@ -7,8 +7,13 @@ import time
 
 import numpy as np
 
-from nlctrl_helpers.servo_panels import gamma_panel, initial_pose, robustness_panel, servo_panel
-from nlctrl_helpers.servoing import simulate_servo, target_points
+from nlctrl_helpers.course.nb07_visual_servoing.servo_panels import (
+    gamma_panel,
+    initial_pose,
+    robustness_panel,
+    servo_panel,
+)
+from nlctrl_helpers.course.nb07_visual_servoing.servoing import simulate_servo, target_points
 
 
 def best_of(fn, repeat=5):

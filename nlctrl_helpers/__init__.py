@@ -2,7 +2,7 @@
 
 The package is imported by every notebook, so it stays light: submodules load on
 first attribute access (``nlctrl_helpers.simulate`` imports
-:mod:`nlctrl_helpers.simulate` then), and python-control is only imported by the
+:mod:`nlctrl_helpers.core.simulation` then), and python-control is only imported by the
 functions that need it.
 
 Examples
@@ -20,21 +20,21 @@ __version__ = "0.1.0"
 
 # name -> (module, attribute); modules are imported lazily on first access.
 _PUBLIC = {
-    "Parameter": ("systems", "Parameter"),
-    "SymbolicSystem": ("systems", "SymbolicSystem"),
-    "Trajectory": ("simulation", "Trajectory"),
-    "simulate": ("simulation", "simulate"),
-    "simulate_batch": ("simulation", "simulate_batch"),
-    "simulate_sampled": ("simulation", "simulate_sampled"),
-    "iterate_map": ("simulation", "iterate_map"),
-    "Panel": ("panels", "Panel"),
-    "plot_time_response": ("plots", "plot_time_response"),
-    "plot_phase_portrait": ("plots", "plot_phase_portrait"),
-    "lie_derivative": ("lyapunov", "lie_derivative"),
-    "check_definite": ("lyapunov", "check_definite"),
-    "solve_continuous_lyapunov": ("lyapunov", "solve_continuous_lyapunov"),
-    "solve_discrete_lyapunov": ("lyapunov", "solve_discrete_lyapunov"),
-    "check_identity": ("symbolic", "check_identity"),
+    "Parameter": ("core.systems", "Parameter"),
+    "SymbolicSystem": ("core.systems", "SymbolicSystem"),
+    "Trajectory": ("core.simulation", "Trajectory"),
+    "simulate": ("core.simulation", "simulate"),
+    "simulate_batch": ("core.simulation", "simulate_batch"),
+    "simulate_sampled": ("core.simulation", "simulate_sampled"),
+    "iterate_map": ("core.simulation", "iterate_map"),
+    "Panel": ("widgets.panels", "Panel"),
+    "plot_time_response": ("widgets.plots", "plot_time_response"),
+    "plot_phase_portrait": ("widgets.plots", "plot_phase_portrait"),
+    "lie_derivative": ("core.lyapunov", "lie_derivative"),
+    "check_definite": ("core.lyapunov", "check_definite"),
+    "solve_continuous_lyapunov": ("core.lyapunov", "solve_continuous_lyapunov"),
+    "solve_discrete_lyapunov": ("core.lyapunov", "solve_discrete_lyapunov"),
+    "check_identity": ("core.symbolic", "check_identity"),
     "show_erratum": ("errata", "show_erratum"),
 }
 

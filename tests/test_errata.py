@@ -12,7 +12,7 @@ TESTS = pathlib.Path(__file__).parent
 
 def _test_function_names():
     names = set()
-    for path in TESTS.glob("test_errata_*.py"):
+    for path in TESTS.glob("course/test_nb*_errata.py"):
         tree = ast.parse(path.read_text())
         names |= {n.name for n in tree.body if isinstance(n, ast.FunctionDef)}
     return names

@@ -22,7 +22,7 @@ def test_public_names_resolve_lazily():
     out = run(
         "import sys, nlctrl_helpers as nh\n"
         "nh.SymbolicSystem\n"
-        "print('control' in sys.modules, 'nlctrl_helpers.systems' in sys.modules)"
+        "print('control' in sys.modules, 'nlctrl_helpers.core.systems' in sys.modules)"
     ).stdout.split()
     assert out == ["False", "True"]
 

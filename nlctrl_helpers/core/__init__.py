@@ -1,0 +1,7 @@
+"""Core of the course: models, symbolic tools, Lyapunov analysis, simulation.
+
+Nothing here imports Jupyter (ipywidgets, ipympl, IPython): scripts, tests and
+every notebook can use it. Submodules: :mod:`.systems`, :mod:`.symbolic`,
+:mod:`.lyapunov`, :mod:`.simulation` and private helpers (``_lti``, ``_validate``,
+``_lambdify``, ``_batch_rk``, ``_blas_threads``).
+"""

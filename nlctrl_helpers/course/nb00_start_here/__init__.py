@@ -1,0 +1,1 @@
+"""Notebook 00: its models, panels, exercise checks and errata."""

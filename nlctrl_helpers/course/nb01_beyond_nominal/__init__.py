@@ -1,0 +1,1 @@
+"""Notebook 01: its models, panels, exercise checks and errata."""

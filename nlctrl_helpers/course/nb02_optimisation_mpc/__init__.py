@@ -1,0 +1,1 @@
+"""Notebook 02: its models, panels, exercise checks and errata."""

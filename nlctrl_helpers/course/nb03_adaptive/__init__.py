@@ -1,0 +1,1 @@
+"""Notebook 03: its models, panels, exercise checks and errata."""

@@ -1,0 +1,246 @@
+"""Live-tuning panels of notebook 03 (adaptive control).
+
+* :func:`scheduling_panel` - the gain-scheduled pitch loop during the manoeuvre.
+* :func:`mrac_panel` - first-order MRAC (notes 3.2.4 and the version with ``r``).
+* :func:`second_order_panel` - MIT rule, Lyapunov law, filtered gradient and
+  least squares on the plant of notes 3.3.1.
+
+A run that escapes is still drawn up to its escape time (that is the lesson),
+and the status line says so.
+
+Examples
+--------
+>>> panel = mrac_panel(backend="image")
+>>> panel.set(gamma=5.0); panel.ok
+True
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from nlctrl_helpers.widgets.plots import plot_time_response
+
+__all__ = ["mrac_panel", "scheduling_panel", "second_order_panel"]
+
+_CONTROLLERS = {
+    "schedule, interpolated": ("interpolate", 2.0),
+    "schedule, switched": ("switch", 2.0),
+    "fixed, designed at 2 kPa": ("fixed", 2.0),
+    "fixed, designed at 40 kPa": ("fixed", 40.0),
+}
+
+
+def _note(tr) -> str | None:
+    if tr.status == "escaped":
+        return f"diverged: escaped at t = {tr.t_escape:.2f} s"
+    return None
+
+
+def scheduling_panel(**panel_kwargs):
+    """Panel: gain scheduling during the dive-and-accelerate manoeuvre.
+
+    Sliders: transition time ``T_tr``, air-data lag ``tau_s``, control
+    effectiveness ``eta`` and command amplitude ``A``; dropdown: controller.
+
+    Examples
+    --------
+    >>> panel = scheduling_panel(backend="image")
+    >>> panel.set(controller="fixed, designed at 2 kPa"); panel.status
+    'diverged: escaped at t = 12.20 s'
+    """
+    from nlctrl_helpers.course.nb03_adaptive.gain_scheduling import fly, scheduling_parameters
+    from nlctrl_helpers.widgets.panels import Panel
+
+    t0 = np.linspace(0, 20, 401)
+
+    def setup(fig):
+        ax1, ax2 = fig.subplots(2, 1, sharex=True)
+        _, _, lines = plot_time_response(
+            ax1, t0, np.zeros((3, t0.size)), ["theta", "desired theta_m", "command"], "rad"
+        )
+        lines[2].set_linestyle(":")
+        ax1.set_ylabel("pitch [rad]")
+        _, _, (q_line,) = plot_time_response(ax2, t0, np.zeros(t0.size), ["qbar"], "kPa")
+        ax3 = ax2.twinx()
+        (kp_line,) = ax3.plot(t0, np.zeros(t0.size), color="tab:red", label="kp")
+        ax3.set_ylabel("kp [rad/rad]", color="tab:red")
+        # Fixed limits that hold every case (qbar runs 1.9 -> 30 kPa in every manoeuvre, kp
+        # lies between its 40 kPa and 2 kPa designs): switching controller then redraws
+        # only the lines, and the curves stay comparable.
+        ax1.set_ylim(-0.15, 0.15)
+        ax2.set_ylim(0.0, 32.0)
+        ax3.set_ylim(-0.3, 2.2)
+        return [*lines, q_line, kp_line]
+
+    def update(values, artists):
+        mode, fixed_at = _CONTROLLERS[values["controller"]]
+        params = {k: values[k] for k in ("T_tr", "tau_s", "eta", "A")}
+        tr = fly(mode, fixed_at, params)
+        th, thm, ref, q_line, kp_line = artists
+        for line, key in ((th, "theta"), (thm, "theta_m"), (ref, "theta_ref")):
+            line.set_data(tr.t, tr[key])
+        q_line.set_data(tr.t, tr["qbar"])
+        kp_line.set_data(tr.t, tr["kp"])
+        return _note(tr)
+
+    return Panel(
+        scheduling_parameters(),
+        setup,
+        update,
+        choices={"controller": list(_CONTROLLERS)},
+        title="Gain scheduling: pitch loop in a dive",
+        prompt="pick 'fixed, designed at 2 kPa' and watch it diverge once the aircraft is fast; "
+        "then set T_tr = 0.5 s and tau_s = 1 s with the interpolated schedule.",
+        figsize=(8.0, 4.5),
+        **panel_kwargs,
+    )
+
+
+def mrac_panel(**panel_kwargs):
+    """Panel: first-order MRAC, reference off (the notes) or on (beyond the notes).
+
+    Examples
+    --------
+    >>> panel = mrac_panel(backend="image")
+    >>> panel.set(reference="sine"); panel.ok
+    True
+    """
+    from nlctrl_helpers.core.simulation import simulate
+    from nlctrl_helpers.course.nb03_adaptive.mrac import first_order_mrac, first_order_parameters
+    from nlctrl_helpers.widgets.panels import Panel
+
+    t0 = np.linspace(0, 30, 301)
+
+    def setup(fig):
+        ax1, ax2 = fig.subplots(1, 2)
+        _, _, xl = plot_time_response(ax1, t0, np.zeros((2, t0.size)), ["x", "x_m"])
+        _, _, gl = plot_time_response(
+            ax2, t0, np.zeros((4, t0.size)), ["k", "l", "k* = a + a_m", "l* = a_m"]
+        )
+        gl[2].set_linestyle("--")
+        gl[3].set_linestyle("--")
+        ax2.set_ylabel("gains")
+        return [*xl, *gl]
+
+    def update(values, artists):
+        ref = values["reference"]
+        system = first_order_mrac(ref)
+        params = {p.name: values[p.name] for p in first_order_parameters()}
+        x0 = [0.5, 0.0, 0.0] + ([0.0] if ref != "none" else [])
+        tr = simulate(system, x0, 30.0, params, n_points=301, escape_norm=1e4)
+        x, xm, k, ell, ks, ls = artists
+        x.set_data(tr.t, tr["x"])
+        xm.set_data(tr.t, tr["x_m"])
+        k.set_data(tr.t, tr["k"])
+        if ref == "none":
+            ell.set_data([], [])  # the notes' example has no feedforward gain
+        else:
+            ell.set_data(tr.t, tr["l"])
+        ell.set_visible(ref != "none")
+        ks.set_data(tr.t, np.full(tr.t.size, values["a"] + values["a_m"]))
+        ls.set_data(tr.t, np.full(tr.t.size, values["a_m"]))
+        return _note(tr)
+
+    return Panel(
+        first_order_parameters(),
+        setup,
+        update,
+        choices={"reference": ["none", "step", "sine", "square"]},
+        title="MRAC of xdot = a x + u",
+        prompt="with reference 'none' k stops short of k*; switch to 'sine' and it converges. "
+        "Try A = 0 with 'sine': no excitation, no convergence.",
+        figsize=(8.5, 3.2),
+        **panel_kwargs,
+    )
+
+
+_LAWS = ("MIT rule", "Lyapunov", "filtered gradient", "least squares")
+
+
+def _second_order_run(law: str, reference: str, params: dict, horizon: float = 60.0):
+    key = (law, reference, tuple(sorted(params.items())), horizon)
+    if key not in _RUNS:
+        if len(_RUNS) > 64:
+            _RUNS.clear()
+        _RUNS[key] = _second_order_simulation(law, reference, params, horizon)
+    return _RUNS[key]
+
+
+_RUNS: dict = {}
+
+
+def _second_order_simulation(law, reference, params, horizon):
+    from nlctrl_helpers.core.simulation import simulate
+    from nlctrl_helpers.course.nb03_adaptive.filtered_gradient import (
+        filtered_gradient_system,
+        initial_state,
+    )
+    from nlctrl_helpers.course.nb03_adaptive.mit_rule import mit_rule_system
+    from nlctrl_helpers.course.nb03_adaptive.mrac import second_order_lyapunov_mrac
+
+    if law == "MIT rule":
+        system = mit_rule_system(reference)
+    elif law == "Lyapunov":
+        system = second_order_lyapunov_mrac(reference)
+    else:
+        system = filtered_gradient_system(
+            reference, "gradient" if law == "filtered gradient" else "least_squares"
+        )
+    x0 = (
+        initial_state(system, p0=params["gamma"]) if law in _LAWS[2:] else np.zeros(system.n_states)
+    )
+    return simulate(
+        system, x0, horizon, params, n_points=601, escape_norm=1e3, rtol=1e-6, atol=1e-9
+    )
+
+
+def second_order_panel(**panel_kwargs):
+    """Panel: four adaptive laws on ``ydd = -a1 yd - a2 y + u`` (notes 3.3).
+
+    Examples
+    --------
+    >>> panel = second_order_panel(backend="image")
+    >>> panel.set(law="Lyapunov", gamma=20.0); panel.ok
+    True
+    """
+    from nlctrl_helpers.course.nb03_adaptive.mit_rule import second_order_parameters
+    from nlctrl_helpers.widgets.panels import Panel
+
+    t0 = np.linspace(0, 60, 601)
+
+    def setup(fig):
+        ax1, ax2 = fig.subplots(1, 2)
+        _, _, yl = plot_time_response(ax1, t0, np.zeros((2, t0.size)), ["y", "y_m"])
+        _, _, tl = plot_time_response(
+            ax2,
+            t0,
+            np.zeros((4, t0.size)),
+            ["theta1", "theta2", "theta1* = a1 - 2", "theta2* = a2 - 1"],
+        )
+        tl[2].set_linestyle("--")
+        tl[3].set_linestyle("--")
+        ax2.set_ylabel("parameters")
+        return [*yl, *tl]
+
+    def update(values, artists):
+        params = {p.name: values[p.name] for p in second_order_parameters()}
+        tr = _second_order_run(values["law"], values["reference"], params)
+        y, ym, t1, t2, s1, s2 = artists
+        for line, key in ((y, "y"), (ym, "ym"), (t1, "theta1"), (t2, "theta2")):
+            line.set_data(tr.t, tr[key])
+        s1.set_data(tr.t, np.full(tr.t.size, values["a1"] - 2))
+        s2.set_data(tr.t, np.full(tr.t.size, values["a2"] - 1))
+        return _note(tr)
+
+    return Panel(
+        second_order_parameters(),
+        setup,
+        update,
+        choices={"law": list(_LAWS), "reference": ["sine", "square", "step"]},
+        title="Adaptive laws for ydd = -a1 yd - a2 y + u",
+        prompt="MIT rule: push gamma past 8 (A = 1) and the parameters stop converging; "
+        "at A = 3 and gamma = 40 it diverges. Switch the law to 'Lyapunov' at the same gamma.",
+        figsize=(8.5, 3.2),
+        **panel_kwargs,
+    )

@@ -1,0 +1,1 @@
+"""Notebook 04: its models, panels, exercise checks and errata."""

@@ -1,0 +1,1 @@
+"""Notebook 05: its models, panels, exercise checks and errata."""

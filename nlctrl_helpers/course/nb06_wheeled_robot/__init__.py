@@ -1,0 +1,1 @@
+"""Notebook 06: its models, panels, exercise checks and errata."""

@@ -1,0 +1,1 @@
+"""Notebook 07: its models, panels, exercise checks and errata."""
