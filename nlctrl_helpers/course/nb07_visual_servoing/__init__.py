@@ -1,1 +1,60 @@
-"""Notebook 07: its models, panels, exercise checks and errata."""
+"""Notebook 07, visual servoing (notes 4.6.4): models, panels, exercises, errata.
+
+The notebook imports this folder once and calls everything through it::
+
+    from nlctrl_helpers.course import nb07_visual_servoing as nb
+
+This module re-exports exactly what the notebook (and its solutions notebook) use, from
+this folder's modules and from ``core``, ``widgets``, ``grading`` and the shared errata;
+each name is imported on first use, so the import itself is light.
+
+Examples
+--------
+>>> from nlctrl_helpers.course import nb07_visual_servoing as nb
+>>> nb.gamma_panel.__module__
+'nlctrl_helpers.course.nb07_visual_servoing.servo_panels'
+"""
+
+from nlctrl_helpers._lazy import attach
+
+# module -> names the notebook uses from it (relative modules are in this folder)
+_EXPORTS = {
+    ".camera_pose": ["Pose"],
+    ".exercises": [
+        "check_best_gamma",
+        "check_lyapunov_ratio",
+        "check_noise_variance",
+        "check_translation_partition",
+        "check_uncontrolled_dimension",
+        "check_wrap",
+    ],
+    ".servo_panels": ["gamma_panel", "initial_pose", "robustness_panel", "servo_panel"],
+    ".servo_plots": ["plot_error_norms", "plot_servo_run"],
+    ".servoing": [
+        "linear_feature_model",
+        "noise_floor",
+        "notes_best_gamma",
+        "pinv_control",
+        "range_projector",
+        "simulate_servo",
+        "stable_gamma_limit",
+        "target_points",
+    ],
+    ".spherical_camera": [
+        "condition_number",
+        "derived_point_jacobian",
+        "feature_error",
+        "finite_difference_jacobian",
+        "image_jacobian",
+        "jacobian_partitions",
+        "JACOBIAN_SYMBOLS",
+        "notes_point_jacobian",
+        "points_from_features",
+        "project",
+    ],
+    "nlctrl_helpers.core.lyapunov": ["difference"],
+    "nlctrl_helpers.core.simulation": ["iterate_map"],
+    "nlctrl_helpers.errata": ["show_erratum"],
+}
+
+__getattr__, __dir__, __all__ = attach(__name__, _EXPORTS)
