@@ -16,34 +16,20 @@ Three things keep it fast:
   and notebooks simulate the same loop with several inputs;
 * the small dense linear algebra runs on one BLAS thread: OpenBLAS threads only
   spin against each other for 15 x 15 matrices (an ``expm`` took 1-6 ms instead
-  of 50 us on a busy two-core machine).
+  of 50 us on a busy two-core machine; :mod:`._blas_threads`).
 """
 
 from __future__ import annotations
 
-import functools
 import math
 from collections import OrderedDict
-from contextlib import nullcontext
 
 import numpy as np
 
+from nlctrl_helpers.core._blas_threads import single_blas_thread
+
 _CACHE: OrderedDict = OrderedDict()
 _CACHE_SIZE = 64
-
-
-@functools.cache
-def _controller():
-    try:
-        from threadpoolctl import ThreadpoolController
-    except ImportError:  # pragma: no cover - threadpoolctl is a dependency
-        return None
-    return ThreadpoolController()
-
-
-def _one_blas_thread():
-    ctl = _controller()
-    return nullcontext() if ctl is None else ctl.limit(limits=1, user_api="blas")
 
 
 def _discretise(A, B, dt):
@@ -130,7 +116,7 @@ def lsim(sys, t, U) -> np.ndarray:
     A, B, C, D = (np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
     if sys.nstates == 0:
         return D @ U
-    with _one_blas_thread():
+    with single_blas_thread():
         Phi, G_now, G_next = _discretise(A, B, dt)
         # x(k+1) = Phi x(k) + (G1 - G2) u(k) + G2 u(k+1): exact for u linear between samples
         X = _recursion(Phi, G_now @ U[:, :-1] + G_next @ U[:, 1:])
