@@ -11,6 +11,16 @@ import numbers
 import numpy as np
 
 
+class BudgetExceeded(Exception):
+    """A solve's wall-clock or step budget ran out (simulation, optimal control).
+
+    Examples
+    --------
+    >>> str(BudgetExceeded("wall-clock budget of 1 s ran out"))
+    'wall-clock budget of 1 s ran out'
+    """
+
+
 def finite_array(value, name: str, *, ndim=None, shape=None, dtype=float) -> np.ndarray:
     """Return ``value`` as a finite float array, or raise a clear ``ValueError``.
 

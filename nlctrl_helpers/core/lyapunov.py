@@ -36,9 +36,9 @@ import sympy as sp
 from nlctrl_helpers.core._validate import finite_array, finite_scalar, positive, square_matrix
 from nlctrl_helpers.core.symbolic import (
     SimplifyTimeout,
-    _high_precision,
-    _lambdify_batch,
     bounded_simplify,
+    high_precision,
+    lambdify_batch,
 )
 
 __all__ = [
@@ -731,7 +731,7 @@ def check_definite(
     rng = np.random.default_rng(seed)
     pts = _region_points(reg, n_samples, rng)
     magnitude = sum((sp.Abs(a) for a in sp.Add.make_args(numeric)), sp.S.Zero)
-    batch = _lambdify_batch(states, [sign * numeric, magnitude])
+    batch = lambdify_batch(states, [sign * numeric, magnitude])
     raw = batch(pts)
     ok = np.all(np.isfinite(raw), axis=1) & (np.abs(raw[:, 0].imag) <= 1e-12 * np.abs(raw[:, 1]))
     sv = np.where(ok, raw[:, 0].real, np.nan)
@@ -801,7 +801,7 @@ def _confirmed_violation(signed, magnitude, states, pts, sv, mag, strict):
     for idx in np.argsort(np.where(suspect, sv, np.inf))[:5]:
         if not suspect[idx]:
             break
-        hp = _high_precision([signed, magnitude], states, pts[idx])
+        hp = high_precision([signed, magnitude], states, pts[idx])
         if hp is None:
             continue
         value, size = hp[0].real, abs(hp[1])
@@ -823,7 +823,7 @@ def _violation_on_shells(batch, signed, states, pts, sv, reg, rng):
     x, fx, scale = refined
     if not (scale > 0 and fx <= 1e-12 * scale):
         return None
-    hp = _high_precision([signed], states, x)
+    hp = high_precision([signed], states, x)
     if hp is not None and hp[0].real <= 1e-12 * scale:
         return x, hp[0].real
     return None
@@ -1377,7 +1377,7 @@ def decrease_region_estimate(
     n_steps = int(finite_scalar(n_steps, "n_steps", low=2))
     _check_equilibrium(f, states, kind, x_eq, 1e-8)
 
-    f_num = _lambdify_batch(states, list(f))
+    f_num = lambdify_batch(states, list(f))
 
     def decrease(X):  # X: (m, n) -> (m,), NaN where not finite
         F = f_num(X)

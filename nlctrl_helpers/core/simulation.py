@@ -40,7 +40,7 @@ import numpy as np
 from scipy import integrate
 
 from nlctrl_helpers.core._batch_rk import integrate_batch
-from nlctrl_helpers.core._validate import finite_array, finite_scalar
+from nlctrl_helpers.core._validate import BudgetExceeded, finite_array, finite_scalar
 from nlctrl_helpers.core.systems import SymbolicSystem
 
 __all__ = ["Trajectory", "simulate", "simulate_batch", "simulate_sampled", "iterate_map"]
@@ -189,10 +189,6 @@ def _input_callable(system, u):
     return finite_array(u, "u", shape=(system.n_inputs,)), None
 
 
-class _Budget(Exception):
-    pass
-
-
 @dataclass
 class _RunResult:
     t: np.ndarray
@@ -255,7 +251,7 @@ def _integrate(
         def flat_fun(t, yflat):
             counter["nfev"] += 1
             if counter["nfev"] % 64 == 0 and _time.perf_counter() > deadline:
-                raise _Budget(f"wall-clock budget of {max_wall:g} s ran out")
+                raise BudgetExceeded(f"wall-clock budget of {max_wall:g} s ran out")
             try:
                 return fun(t, yflat)
             except (OverflowError, ZeroDivisionError, ValueError):
@@ -266,7 +262,7 @@ def _integrate(
         def flat_fun(t, yflat):
             counter["nfev"] += 1
             if counter["nfev"] % 64 == 0 and _time.perf_counter() > deadline:
-                raise _Budget(f"wall-clock budget of {max_wall:g} s ran out")
+                raise BudgetExceeded(f"wall-clock budget of {max_wall:g} s ran out")
             y = yflat.reshape(n, m)
             dy = np.asarray(fun(t, y), dtype=float).reshape(n, m)
             big = frozen | ~(np.abs(y).max(axis=0) <= escape_norm)
@@ -343,10 +339,10 @@ def _integrate(
                     if frozen.all():
                         break
                 if nsteps >= max_steps:
-                    raise _Budget(f"step budget of {max_steps} steps ran out")
+                    raise BudgetExceeded(f"step budget of {max_steps} steps ran out")
                 if _time.perf_counter() > deadline:
-                    raise _Budget(f"wall-clock budget of {max_wall:g} s ran out")
-        except _Budget as exc:
+                    raise BudgetExceeded(f"wall-clock budget of {max_wall:g} s ran out")
+        except BudgetExceeded as exc:
             status, message = "budget", f"{exc} at t={t_reached:.6g}"
     if status == "handoff":
         t_stop, y_stop = stop_state
@@ -411,7 +407,7 @@ def _evaluate_outputs(system, t, x, u_const, u_fn, pvals):
     if out_fn is None:
         return {}
     names = list(system.outputs)
-    raw = out_fn._fn
+    raw = out_fn.flat
     batch = x.ndim == 3
     xx = x if not batch else x.transpose(0, 2, 1)  # (n, N, m)
     with np.errstate(invalid="ignore", over="ignore"):

@@ -315,8 +315,10 @@ def _sample_range(sym, region):
     return DEFAULT_RANGE
 
 
-def _lambdify_batch(symbols, exprs, *, complex_inputs: bool = False):
+def lambdify_batch(symbols, exprs, *, complex_inputs: bool = False):
     """Return ``g(points) -> (m, len(exprs))`` evaluating every expression at every point.
+
+    Used by :func:`check_identity` and by :mod:`.lyapunov`.
 
     ``points`` has shape ``(m, len(symbols))``; the result is complex. With
     ``complex_inputs`` the points are passed as complex numbers, so that e.g.
@@ -326,6 +328,14 @@ def _lambdify_batch(symbols, exprs, *, complex_inputs: bool = False):
     each point is evaluated separately and points that raise give NaN.
     Floating-point warnings are silenced: invalid values become NaN/inf, which
     the callers skip.
+
+    Examples
+    --------
+    >>> x = sp.Symbol("x")
+    >>> g = lambdify_batch([x], [x**2, sp.sqrt(x)], complex_inputs=True)
+    >>> values = g(np.array([[4.0], [-1.0]]))
+    >>> values.shape, values[0].real.tolist(), complex(values[1, 1])
+    ((2, 2), [16.0, 2.0], 1j)
     """
     symbols = tuple(symbols)
     fn = lambdify(symbols, list(exprs), modules="numpy")
@@ -357,8 +367,17 @@ def _lambdify_batch(symbols, exprs, *, complex_inputs: bool = False):
     return g
 
 
-def _high_precision(exprs, symbols, point, digits: int = 30):
-    """Evaluate ``exprs`` at ``point`` exactly-substituted, to ``digits`` digits."""
+def high_precision(exprs, symbols, point, digits: int = 30):
+    """Evaluate ``exprs`` at ``point`` exactly-substituted, to ``digits`` digits.
+
+    Returns a complex array, or None if an expression does not evaluate to a number.
+
+    Examples
+    --------
+    >>> x = sp.Symbol("x")
+    >>> high_precision([x**2 - 2], [x], [1.5])
+    array([0.25+0.j])
+    """
     subs = {s: sp.Rational(float(v)) for s, v in zip(symbols, point, strict=True)}
     out = []
     for e in exprs:
@@ -534,7 +553,7 @@ def check_identity(
     lows = np.array([r[0] for r in ranges])
     highs = np.array([r[1] for r in ranges])
     points = lows + (highs - lows) * rng.random((n_samples if syms else 1, len(syms)))
-    values = _lambdify_batch(syms, left + right, complex_inputs=True)(points)
+    values = lambdify_batch(syms, left + right, complex_inputs=True)(points)
     lv, rv = values[:, : len(left)], values[:, len(left) :]
     finite = np.all(np.isfinite(lv), axis=1) & np.all(np.isfinite(rv), axis=1)
     n_points, n_skipped = int(finite.sum()), int((~finite).sum())
@@ -548,7 +567,7 @@ def check_identity(
     for idx in np.argsort(-excess)[:5]:
         if not excess[idx] > 0:
             break
-        hp = _high_precision(left + right, syms, points[idx])
+        hp = high_precision(left + right, syms, points[idx])
         if hp is None:
             continue
         hl, hr = hp[: len(left)], hp[len(left) :]

@@ -559,6 +559,21 @@ class NumericFunction:
             pass  # the probe point is singular for this expression; the function exists
         self._n_out = len(self.exprs)
 
+    @property
+    def flat(self):
+        """The numpy function of the flat arguments ``(t, *x, *u, *p)``: one value per expression.
+
+        Examples
+        --------
+        >>> import sympy as sp
+        >>> x, k = sp.symbols("x k")
+        >>> SymbolicSystem([x], [-k * x], params=[Parameter(k, 2.0, 0.0, 5.0)]).numeric_rhs().flat(
+        ...     0.0, 3.0, 2.0
+        ... )
+        [-6.0]
+        """
+        return self._fn
+
     def bind(self, u=None, p=None):
         """Return a fast ``g(t, x)`` with inputs and parameters fixed.
 

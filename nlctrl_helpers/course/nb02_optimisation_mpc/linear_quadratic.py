@@ -39,13 +39,22 @@ def _check_weights(A, B, Q, R, P=None):
     if B.shape[0] != n:
         raise ValueError(f"B must have {n} rows (one per state), got shape {B.shape}")
     m = B.shape[1]
-    Q = _psd(Q, "Q", n, strict=False)
-    R = _psd(R, "R", m, strict=True)
-    P = np.zeros((n, n)) if P is None else _psd(P, "P", n, strict=False)
+    Q = psd_matrix(Q, "Q", n, strict=False)
+    R = psd_matrix(R, "R", m, strict=True)
+    P = np.zeros((n, n)) if P is None else psd_matrix(P, "P", n, strict=False)
     return A, B, Q, R, P
 
 
-def _psd(M, name: str, size: int, *, strict: bool) -> np.ndarray:
+def psd_matrix(M, name: str, size: int, *, strict: bool) -> np.ndarray:
+    """Return a weight as a symmetric ``(size, size)`` matrix, checked (semi)definite.
+
+    A scalar means ``M * I`` and a row a diagonal; ``strict`` asks for definite.
+
+    Examples
+    --------
+    >>> psd_matrix(2.0, "R", 2, strict=True).tolist()
+    [[2.0, 0.0], [0.0, 2.0]]
+    """
     M = np.atleast_2d(finite_array(M, name, ndim=(0, 1, 2)))
     if M.shape == (1, 1) and size > 1:
         M = M[0, 0] * np.eye(size)
@@ -226,7 +235,7 @@ def linear_feedback(K, u_bounds=None):
     if u_bounds is None:
         low, high = np.full(m, -np.inf), np.full(m, np.inf)
     else:
-        low, high = _bounds_pair(u_bounds, "u_bounds", m)
+        low, high = bounds_pair(u_bounds, "u_bounds", m)
 
     def law(k, x):
         return np.clip(-K @ np.asarray(x, dtype=float), low, high)
@@ -234,8 +243,14 @@ def linear_feedback(K, u_bounds=None):
     return law
 
 
-def _bounds_pair(bounds, name: str, size: int):
-    """Return ``(low, high)`` arrays of length ``size``; ``None`` or +-inf means unbounded."""
+def bounds_pair(bounds, name: str, size: int):
+    """Return ``(low, high)`` arrays of length ``size``; ``None`` or +-inf means unbounded.
+
+    Examples
+    --------
+    >>> [a.tolist() for a in bounds_pair((None, 1.0), "u_bounds", 2)]
+    [[-inf, -inf], [1.0, 1.0]]
+    """
     if not (isinstance(bounds, tuple | list) and len(bounds) == 2):
         raise ValueError(f"{name} must be a pair (low, high), got {bounds!r}")
     out = []

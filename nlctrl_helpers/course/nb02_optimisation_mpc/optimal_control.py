@@ -41,9 +41,9 @@ import numpy as np
 
 from nlctrl_helpers.core._blas_threads import single_blas_thread
 from nlctrl_helpers.core._lambdify import lambdify
-from nlctrl_helpers.core._validate import finite_array, finite_scalar
+from nlctrl_helpers.core._validate import BudgetExceeded, finite_array, finite_scalar
 from nlctrl_helpers.core.systems import SymbolicSystem
-from nlctrl_helpers.course.nb02_optimisation_mpc.linear_quadratic import _bounds_pair, _psd
+from nlctrl_helpers.course.nb02_optimisation_mpc.linear_quadratic import bounds_pair, psd_matrix
 
 __all__ = [
     "FiniteHorizonProblem",
@@ -57,10 +57,6 @@ ALIGNMENTS = ("standard", "notes-2.2")
 STATUSES = ("ok", "infeasible", "max_iter", "failed", "budget", "error")
 
 _COMPILED: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
-
-
-class _Budget(Exception):
-    """Wall-clock budget of a solve ran out."""
 
 
 class _NonFinite(Exception):
@@ -220,18 +216,18 @@ class FiniteHorizonProblem:
         self.horizon = int(horizon)
         n, m = system.n_states, system.n_inputs
         self.n_states, self.n_inputs = n, m
-        self.Q = _psd(Q, "Q", n, strict=False)
-        self.R = _psd(R, "R", m, strict=True)
-        self.P = np.zeros((n, n)) if P is None else _psd(P, "P", n, strict=False)
+        self.Q = psd_matrix(Q, "Q", n, strict=False)
+        self.R = psd_matrix(R, "R", m, strict=True)
+        self.P = np.zeros((n, n)) if P is None else psd_matrix(P, "P", n, strict=False)
         self.u_bounds = (
             (np.full(m, -np.inf), np.full(m, np.inf))
             if u_bounds is None
-            else _bounds_pair(u_bounds, "u_bounds", m)
+            else bounds_pair(u_bounds, "u_bounds", m)
         )
         self.x_bounds = (
             (np.full(n, -np.inf), np.full(n, np.inf))
             if x_bounds is None
-            else _bounds_pair(x_bounds, "x_bounds", n)
+            else bounds_pair(x_bounds, "x_bounds", n)
         )
         self.params = dict(params or {})
         self._pvals = tuple(float(v) for v in system.resolve_params(self.params))
@@ -590,7 +586,7 @@ class FiniteHorizonProblem:
             if "z" in memo and np.array_equal(memo["z"], z):
                 return memo
             if _time.perf_counter() - start > max_wall:
-                raise _Budget
+                raise BudgetExceeded
             U = z.reshape(T, m).T
             X, As, Bs = self._roll(x0, U, jac=True)
             J = self._cost_of(X, U)
@@ -639,7 +635,7 @@ class FiniteHorizonProblem:
             scipy_status, nit = int(res.status), int(res.nit)
             multipliers = np.asarray(getattr(res, "multipliers", np.zeros(0)), dtype=float)
             status, message = None, str(res.message)
-        except _Budget:
+        except BudgetExceeded:
             z = best["z"] if best["z"] is not None else z0
             status = "budget"
             message = f"wall-clock budget of {max_wall:g} s ran out (best feasible iterate kept)"
