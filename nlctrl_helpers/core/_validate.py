@@ -114,6 +114,38 @@ def finite_scalar(value, name: str, *, low=None, high=None, low_open=False, high
     return x
 
 
+def parameter_range(name, default, low, high, step=None, *, step_within_range=False):
+    """Check a slider parameter: return finite ``(default, low, high, step)``.
+
+    ``low < high``, ``default`` in ``[low, high]``, ``step > 0`` (at most ``high - low``
+    with ``step_within_range``); ``step=None`` means 1/100 of the range. Used by
+    :class:`~nlctrl_helpers.core.systems.Parameter` and the panels' tuple parameters.
+
+    Examples
+    --------
+    >>> parameter_range("k", 1, 0, 2)
+    (1.0, 0.0, 2.0, 0.02)
+    >>> parameter_range("k", 3, 0, 2)
+    Traceback (most recent call last):
+    ...
+    ValueError: default of parameter k must be in [0, 2], got 3
+    """
+    low = finite_scalar(low, f"low of parameter {name}")
+    high = finite_scalar(high, f"high of parameter {name}")
+    if not low < high:
+        raise ValueError(f"parameter {name}: low ({low:g}) must be < high ({high:g})")
+    default = finite_scalar(default, f"default of parameter {name}", low=low, high=high)
+    step = (high - low) / 100 if step is None else step
+    step = finite_scalar(
+        step,
+        f"step of parameter {name}",
+        low=0,
+        high=high - low if step_within_range else None,
+        low_open=True,
+    )
+    return default, low, high, step
+
+
 def positive(value, name: str) -> float:
     """Return ``value`` if it is a finite number > 0, else raise ``ValueError``.
 

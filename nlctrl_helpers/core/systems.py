@@ -29,7 +29,7 @@ import numpy as np
 import sympy as sp
 
 from nlctrl_helpers.core._lambdify import lambdify
-from nlctrl_helpers.core._validate import finite_array, finite_scalar
+from nlctrl_helpers.core._validate import finite_array, finite_scalar, parameter_range
 
 __all__ = ["Parameter", "SymbolicSystem", "NumericFunction"]
 
@@ -78,13 +78,9 @@ class Parameter:
             object.__setattr__(self, "symbol", sym)
         if not isinstance(sym, sp.Symbol):
             raise ValueError(f"symbol must be a sympy Symbol or a string, got {sym!r}")
-        low = finite_scalar(self.low, f"low of parameter {sym}")
-        high = finite_scalar(self.high, f"high of parameter {sym}")
-        if not low < high:
-            raise ValueError(f"parameter {sym}: low ({low:g}) must be < high ({high:g})")
-        default = finite_scalar(self.default, f"default of parameter {sym}", low=low, high=high)
-        step = (high - low) / 100 if self.step is None else self.step
-        step = finite_scalar(step, f"step of parameter {sym}", low=0, low_open=True)
+        default, low, high, step = parameter_range(
+            sym, self.default, self.low, self.high, self.step
+        )
         object.__setattr__(self, "low", low)
         object.__setattr__(self, "high", high)
         object.__setattr__(self, "default", default)

@@ -55,7 +55,7 @@ from dataclasses import dataclass
 import ipywidgets as widgets
 from matplotlib.figure import Figure
 
-from nlctrl_helpers.core._validate import finite_scalar
+from nlctrl_helpers.core._validate import finite_scalar, parameter_range
 from nlctrl_helpers.widgets._artist_state import data_problem, flatten_artists, restore, snapshot
 from nlctrl_helpers.widgets._canvas import Blitter, make_display, png_bytes, resolve_backend
 from nlctrl_helpers.widgets._coalesce import Coalescer
@@ -98,13 +98,9 @@ def _slider_spec(name, meta) -> _Slider:
             f"parameter {name!r} must be a Parameter or a tuple (default, low, high[, step]), "
             f"got {meta!r}"
         )
-    low = finite_scalar(low, f"low of parameter {name}")
-    high = finite_scalar(high, f"high of parameter {name}")
-    if not low < high:
-        raise ValueError(f"parameter {name}: low ({low:g}) must be < high ({high:g})")
-    default = finite_scalar(default, f"default of parameter {name}", low=low, high=high)
-    step = (high - low) / 100 if step is None else step
-    step = finite_scalar(step, f"step of parameter {name}", low=0, high=high - low, low_open=True)
+    default, low, high, step = parameter_range(
+        name, default, low, high, step, step_within_range=True
+    )
     return _Slider(str(name), default, low, high, step, description or "", unit or "")
 
 
