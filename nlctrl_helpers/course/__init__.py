@@ -1,5 +1,12 @@
 """One folder per course notebook: its models, panels, exercise checks and errata.
 
-A course folder (``nb05_backstepping``, ...) imports only ``core``, ``widgets``,
-``grading`` and the shared :mod:`nlctrl_helpers.errata`, never another course folder.
+A notebook imports its folder once and calls everything through it::
+
+    from nlctrl_helpers.course import nb05_backstepping as nb
+    nb.design_backstepping(...)
+
+Each folder's ``__init__`` lists in ``_EXPORTS`` exactly what its notebook (and
+solutions notebook) use, from the folder's modules and from ``core``, ``widgets``,
+``grading`` and the shared :mod:`nlctrl_helpers.errata`; each name is imported on
+first use, so the import itself is light. A course folder never imports another one.
 """

@@ -1,13 +1,5 @@
 """Notebook 02, optimisation and MPC (notes 2): models, panels, exercises, errata.
 
-The notebook imports this folder once and calls everything through it::
-
-    from nlctrl_helpers.course import nb02_optimisation_mpc as nb
-
-This module re-exports exactly what the notebook (and its solutions notebook) use, from
-this folder's modules and from ``core``, ``widgets``, ``grading`` and the shared errata;
-each name is imported on first use, so the import itself is light.
-
 Examples
 --------
 >>> from nlctrl_helpers.course import nb02_optimisation_mpc as nb
@@ -17,7 +9,7 @@ Examples
 
 from nlctrl_helpers._lazy import attach
 
-# module -> names the notebook uses from it (relative modules are in this folder)
+# what the notebook uses, by module (relative: this folder); loaded on first use
 _EXPORTS = {
     ".discrete_plants": ["inverted_pendulum"],
     ".exercises": [
