@@ -518,7 +518,7 @@ class FiniteHorizonProblem:
         U0=None,
         *,
         max_iter: int = 200,
-        max_wall: float = 5.0,
+        max_wall: float = 30.0,
         tol: float = 1e-10,
         feas_tol: float = 1e-6,
         kkt_tol: float = 1e-5,

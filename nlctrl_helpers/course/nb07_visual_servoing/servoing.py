@@ -554,7 +554,7 @@ def simulate_servo(
     min_range: float = 0.05,
     max_range: float = 20.0,
     max_cond: float = 1e6,
-    max_wall: float = 5.0,
+    max_wall: float = 30.0,
 ) -> ServoRun:
     """Close the loop ``u = -(gamma/dT) L^+ e`` around the true camera and re-project the points.
 
