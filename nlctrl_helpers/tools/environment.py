@@ -20,7 +20,7 @@ __all__ = ["EnvironmentReport", "environment_report", "REQUIRED"]
 REQUIRED = {
     "numpy": "1.26",
     "scipy": "1.11",
-    "sympy": "1.12",
+    "sympy": "1.13",
     "control": "0.10.1",
     "matplotlib": "3.8",
     "ipywidgets": "8.1",
