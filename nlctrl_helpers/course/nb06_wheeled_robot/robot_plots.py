@@ -23,6 +23,7 @@ Examples
 
 from __future__ import annotations
 
+import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -432,4 +433,29 @@ def robot_animation(
         return [body, trail, label]
 
     anim = animation.FuncAnimation(fig, draw, frames=n_frames, interval=interval, blit=False)
-    return HTML(anim.to_jshtml(default_mode="once"))
+    return HTML(offline_player(anim.to_jshtml(default_mode="once")))
+
+
+#: matplotlib's player takes its button icons from a CDN (Font Awesome); these glyphs
+#: need no network, so the player works offline in JupyterLab and in the book
+_OFFLINE_ICONS = (
+    "<style>.anim-buttons .fa{font-style:normal;font-family:sans-serif}"
+    ".fa-minus:before{content:'\\2212'}.fa-plus:before{content:'+'}"
+    ".fa-fast-backward:before{content:'\\23EE'}.fa-fast-forward:before{content:'\\23ED'}"
+    ".fa-step-backward:before{content:'\\23F4\\23F4'}.fa-step-forward:before{content:'\\23F5\\23F5'}"
+    ".fa-play:before{content:'\\25B6'}.fa-pause:before{content:'\\23F8'}"
+    ".fa-flip-horizontal{display:inline-block;transform:scaleX(-1)}</style>"
+)
+
+
+def offline_player(html: str) -> str:
+    """Swap the CDN stylesheet of matplotlib's JavaScript animation player for local glyphs.
+
+    Examples
+    --------
+    >>> page = '<link rel="stylesheet" href="https://cdn.x/font-awesome.min.css"><i class="fa">'
+    >>> out = offline_player(page)
+    >>> "https://" in out, out.startswith("<style>")
+    (False, True)
+    """
+    return re.sub(r"<link[^>]*font-awesome[^>]*>", lambda _m: _OFFLINE_ICONS, html)
