@@ -55,22 +55,16 @@ def oscillator_panel(backend: str = "auto"):
     >>> p.set(zeta=1.0); p.ok
     True
     """
-    from nlctrl_helpers.widgets.panels import Panel
+    from nlctrl_helpers.widgets.builder import panel_from
 
     system = damped_oscillator()
     t = np.linspace(0.0, 10.0, 400)
 
-    def setup(fig):
-        ax_t, ax_p = fig.subplots(1, 2)
+    def draw(ax_t, ax_p):
         (line_x,) = ax_t.plot(t, np.zeros_like(t), label="position x")
         (line_v,) = ax_t.plot(t, np.zeros_like(t), label="velocity v", alpha=0.7)
-        ax_t.set(xlabel="time t [s]", ylabel="state", title="response from x(0) = 1")
         ax_t.legend(loc="upper right")
         (phase,) = ax_p.plot([], [])
-        ax_p.set(xlabel="x", ylabel="v [1/s]", title="phase plane")
-        ax_t.set_ylim(-2.5, 2.5)
-        ax_p.set_xlim(-1.2, 1.2)
-        ax_p.set_ylim(-5.5, 5.5)
         return {"x": line_x, "v": line_v, "phase": phase}
 
     def update(values, artists):
@@ -81,10 +75,25 @@ def oscillator_panel(backend: str = "auto"):
             artists["phase"].set_data(traj["x"], traj["v"])
         return traj
 
-    return Panel(
+    return panel_from(
         [ZETA, OMEGA],
-        setup,
+        draw,
         update,
+        axes=[
+            dict(
+                xlabel="time t [s]",
+                ylabel="state",
+                title="response from x(0) = 1",
+                ylim=(-2.5, 2.5),
+            ),
+            dict(
+                xlabel="x",
+                ylabel="v [1/s]",
+                title="phase plane",
+                xlim=(-1.2, 1.2),
+                ylim=(-5.5, 5.5),
+            ),
+        ],
         title="Damped oscillator",
         prompt="set zeta to 1 (critical damping), then to 0: what happens to the spiral?",
         backend=backend,

@@ -13,7 +13,8 @@
 * :func:`family_panel` - one fixed design across a range of plant masses or motor
   lags (notes 1.3, 1.4).
 
-Each returns a :class:`~nlctrl_helpers.widgets.panels.Panel`; ``panel.artists`` is a dict
+Each returns a :class:`~nlctrl_helpers.widgets.panels.Panel` (built with
+:func:`~nlctrl_helpers.widgets.builder.panel_from`); ``panel.artists`` is a dict
 of the lines that change, so a notebook can check that the plotted data changed.
 
 Examples
@@ -32,6 +33,7 @@ from nlctrl_helpers.core._lti import lsim
 from nlctrl_helpers.course.nb01_beyond_nominal.architectures import DEFAULT_CASCADE, DEFAULT_PID
 from nlctrl_helpers.course.nb01_beyond_nominal.cascade import CascadeGains, bandwidths, vehicle_loop
 from nlctrl_helpers.course.nb01_beyond_nominal.disturbances import VEHICLE, sinusoid
+from nlctrl_helpers.widgets.builder import lines, panel_from
 from nlctrl_helpers.widgets.panels import Panel
 
 __all__ = [
@@ -42,10 +44,6 @@ __all__ = [
     "sensitivity_panel",
     "tracking_panel",
 ]
-
-
-def _lines(ax, t, labels, **kw):
-    return {lab: ax.plot(t, np.zeros_like(t), label=lab, **kw)[0] for lab in labels}
 
 
 def _light_log_ticks(*axes):
@@ -77,13 +75,10 @@ def disturbance_panel(*, backend: str = "auto") -> Panel:
     t = np.linspace(0.0, 15.0, 751)
     names = ["nominal", "sensor bias", "sensor noise", "wind", "model error"]
 
-    def setup(fig):
-        ax = fig.add_subplot()
-        lines = _lines(ax, t, names)
+    def draw(ax):
+        art = lines(ax, names, t)
         ax.axhline(1.0, color="0.5", lw=0.8, ls="--")
-        ax.set(xlabel="t [s]", ylabel="true speed v [m/s]", ylim=(-0.1, 1.6))
-        ax.legend(loc="lower right", fontsize="small", ncol=2)
-        return lines
+        return art
 
     def update(v, lines):
         cases = disturbance_cases(
@@ -96,16 +91,23 @@ def disturbance_panel(*, backend: str = "auto") -> Panel:
         for name, res in zip(names, cases.values(), strict=True):
             lines[name].set_ydata(res.v)
 
-    params = {
-        "bias": (0.2, -0.5, 0.5, 0.05),
-        "noise_std": (0.05, 0.0, 0.3, 0.01),
-        "wind": (1.0, 0.0, 4.0, 0.1),
-        "mass_factor": (2.5, 0.25, 6.0, 0.25),
-    }
-    return Panel(
-        params,
-        setup,
+    return panel_from(
+        {
+            "bias": (0.2, -0.5, 0.5, 0.05),
+            "noise_std": (0.05, 0.0, 0.3, 0.01),
+            "wind": (1.0, 0.0, 4.0, 0.1),
+            "mass_factor": (2.5, 0.25, 6.0, 0.25),
+        },
+        draw,
         update,
+        axes=[
+            dict(
+                xlabel="t [s]",
+                ylabel="true speed v [m/s]",
+                ylim=(-0.1, 1.6),
+                legend=dict(loc="lower right", ncol=2),
+            )
+        ],
         title="One PI speed loop, four kinds of disturbance",
         prompt="raise the bias: the loop settles exactly bias away from 1 m/s and never notices;"
         " push mass_factor to 6 and watch the 'same' design slow down and ring.",
@@ -135,18 +137,14 @@ def sensitivity_panel(*, backend: str = "auto") -> Panel:
     omega = np.logspace(-2, 3, 400)
     t = np.linspace(0.0, 20.0, 1001)
 
-    def setup(fig):
-        ax1, ax2 = fig.subplots(1, 2)
+    def draw(ax1, ax2):
         s_line = ax1.loglog(omega, np.ones_like(omega), label="|S(jw)|")[0]
         marker = ax1.plot([1.0], [1.0], "o", color="tab:red", label="wind frequency")[0]
         ax1.axhline(1.0, color="0.5", lw=0.8, ls="--")
-        ax1.set(xlabel="omega [rad/s]", ylabel="|S(j omega)|", ylim=(1e-3, 5.0))
+        ax1.set_ylim(1e-3, 5.0)  # after loglog, which sets the scales
         _light_log_ticks(ax1.xaxis, ax1.yaxis)
-        ax1.legend(fontsize="small")
         v_line = ax2.plot(t, np.zeros_like(t), label="with PI feedback")[0]
         open_line = ax2.plot(t, np.zeros_like(t), "--", label="open loop")[0]
-        ax2.set(xlabel="t [s]", ylabel="speed error v [m/s]")
-        ax2.legend(fontsize="small")
         return {"S": s_line, "marker": marker, "v": v_line, "open": open_line}
 
     def update(v, art):
@@ -162,15 +160,18 @@ def sensitivity_panel(*, backend: str = "auto") -> Panel:
         ms, wm = sensitivity_peak(S)
         return f"peak |S| = {ms:.2f} at {wm:.2g} rad/s"
 
-    params = {
-        "kp": (8.0, 0.5, 40.0, 0.5),
-        "ki": (4.0, 0.0, 40.0, 0.5),
-        "frequency": (0.5, 0.05, 50.0, 0.05),
-    }
-    return Panel(
-        params,
-        setup,
+    return panel_from(
+        {
+            "kp": (8.0, 0.5, 40.0, 0.5),
+            "ki": (4.0, 0.0, 40.0, 0.5),
+            "frequency": (0.5, 0.05, 50.0, 0.05),
+        },
+        draw,
         update,
+        axes=[
+            dict(xlabel="omega [rad/s]", ylabel="|S(j omega)|", legend=True),
+            dict(xlabel="t [s]", ylabel="speed error v [m/s]", legend=True),
+        ],
         title="What a feedback loop can and cannot reject",
         prompt="slide the wind frequency up past the peak of |S|: the loop now amplifies the "
         "wind; raise kp and watch the dip deepen while the peak grows (the waterbed).",
@@ -201,13 +202,10 @@ def feedforward_panel(*, backend: str = "auto") -> Panel:
     # PI trims C = k (1 + 1/s); the RHP-zero plant tolerates only a gentle one
     trims = {"first order": 2.0, "second order": 1.0, "RHP zero": 0.5}
 
-    def setup(fig):
-        ax = fig.add_subplot()
-        lines = _lines(ax, t, ["no control (d)", "feedback only", "feedforward only"])
-        lines["feedforward + trim"] = ax.plot(t, np.zeros_like(t), lw=2.2, label="ff + trim")[0]
-        ax.set(xlabel="t [s]", ylabel="output x", ylim=(-1.5, 1.5))
-        ax.legend(loc="upper right", fontsize="small", ncol=2)
-        return lines
+    def draw(ax):
+        art = lines(ax, ["no control (d)", "feedback only", "feedforward only"], t)
+        art["feedforward + trim"] = ax.plot(t, np.zeros_like(t), lw=2.2, label="ff + trim")[0]
+        return art
 
     def update(v, lines):
         d = wind(t, 0.0, 1.0, v["frequency"], seed=2) * np.minimum(t, 1.0) ** 2
@@ -221,16 +219,23 @@ def feedforward_panel(*, backend: str = "auto") -> Panel:
         rms = [float(np.sqrt(np.mean(y**2))) for y in (res.x_fb, res.x_ff, res.x_ff_fb)]
         return "RMS x: feedback {:.3f}, feedforward {:.3f}, ff + trim {:.3f}".format(*rms)
 
-    params = {
-        "model_error": (0.0, -0.5, 1.0, 0.05),
-        "tau": (0.05, 0.005, 1.0, 0.005),
-        "noise_std": (0.0, 0.0, 0.2, 0.01),
-        "frequency": (1.0, 0.1, 5.0, 0.1),
-    }
-    return Panel(
-        params,
-        setup,
+    return panel_from(
+        {
+            "model_error": (0.0, -0.5, 1.0, 0.05),
+            "tau": (0.05, 0.005, 1.0, 0.005),
+            "noise_std": (0.0, 0.0, 0.2, 0.01),
+            "frequency": (1.0, 0.1, 5.0, 0.1),
+        },
+        draw,
         update,
+        axes=[
+            dict(
+                xlabel="t [s]",
+                ylabel="output x",
+                ylim=(-1.5, 1.5),
+                legend=dict(loc="upper right", ncol=2),
+            )
+        ],
         choices={"plant": ["first order", "second order", "RHP zero"]},
         title="Feedforward with feedback trim: X = P U + D",
         prompt="set model_error to 0.5: feedforward alone leaves a third of d, the trim removes "
@@ -260,19 +265,14 @@ def tracking_panel(*, backend: str = "auto") -> Panel:
 
     period, n = 0.1, 200
 
-    def setup(fig):
-        ax1, ax2 = fig.subplots(1, 2)
+    def draw(ax1, ax2):
         ref = ax1.plot([0.0], [0.0], "k--", lw=1, label="reference")[0]
         ff = ax1.plot([0.0], [0.0], label="feedforward only")[0]
         both = ax1.plot([0.0], [0.0], lw=2, label="feedforward + trim")[0]
-        ax1.set(xlabel="x [m]", ylabel="y [m]", xlim=(-9, 9), ylim=(-6, 6), aspect="equal")
-        ax1.legend(fontsize="small", loc="lower left")
         k = period * np.arange(n + 1)
         e_ff = ax2.plot(k, np.ones(n + 1), label="feedforward only")[0]
         e_both = ax2.plot(k, np.ones(n + 1), label="ff + trim")[0]
-        ax2.set(xlabel="t [s]", ylabel="position error [m]", yscale="log", ylim=(1e-4, 10))
         _light_log_ticks(ax2.yaxis)
-        ax2.legend(fontsize="small")
         return {"ref": ref, "ff": ff, "both": both, "e_ff": e_ff, "e_both": e_both}
 
     def update(v, art):
@@ -290,16 +290,32 @@ def tracking_panel(*, backend: str = "auto") -> Panel:
         art["e_both"].set_ydata(np.maximum(trimmed.position_error, 1e-5))
         return trimmed.trajectory
 
-    params = {
-        "mass_error": (0.3, -0.5, 1.0, 0.05),
-        "q": (10.0, 0.1, 200.0, 0.1),
-        "lap_time": (20.0, 6.0, 40.0, 1.0),
-        "offset": (0.5, 0.0, 2.0, 0.1),
-    }
-    return Panel(
-        params,
-        setup,
+    return panel_from(
+        {
+            "mass_error": (0.3, -0.5, 1.0, 0.05),
+            "q": (10.0, 0.1, 200.0, 0.1),
+            "lap_time": (20.0, 6.0, 40.0, 1.0),
+            "offset": (0.5, 0.0, 2.0, 0.1),
+        },
+        draw,
         update,
+        axes=[
+            dict(
+                xlabel="x [m]",
+                ylabel="y [m]",
+                xlim=(-9, 9),
+                ylim=(-6, 6),
+                aspect="equal",
+                legend=dict(loc="lower left"),
+            ),
+            dict(
+                xlabel="t [s]",
+                ylabel="position error [m]",
+                yscale="log",
+                ylim=(1e-4, 10),
+                legend=True,
+            ),
+        ],
         title="x(k+1) = A x + B u: feedforward with feedback trim",
         prompt="set mass_error to 0: feedforward alone is almost perfect (but never fixes the "
         "offset); raise it to 1 and lower lap_time: the trim has to work, and larger q helps.",
@@ -324,16 +340,11 @@ def cascade_panel(*, backend: str = "auto") -> Panel:
     z = np.zeros_like(t)
     single = vehicle_loop("single", DEFAULT_PID)
 
-    def setup(fig):
-        ax1, ax2 = fig.subplots(1, 2)
+    def draw(*axes):
         out = {}
-        for ax, what in ((ax1, "step"), (ax2, "dist")):
+        for ax, what in zip(axes, ("step", "dist"), strict=True):
             out[f"{what} single"] = ax.plot(t, z, label="single-loop PID")[0]
             out[f"{what} cascade"] = ax.plot(t, z, lw=2, label="cascade")[0]
-            ax.set_xlabel("t [s]")
-            ax.legend(fontsize="small")
-        ax1.set(ylabel="position p [m] (step of 1 m)", ylim=(-0.1, 1.6))
-        ax2.set(ylabel="position error [m] under wind", ylim=(-0.02, 0.02))
         return out
 
     def update(v, art):
@@ -350,16 +361,26 @@ def cascade_panel(*, backend: str = "auto") -> Panel:
         b = bandwidths(gains)
         return f"bandwidth ratio inner/outer = {b['ratio']:.1f} (inner {b['inner']:.1f} rad/s)"
 
-    params = {
-        "kv": (DEFAULT_CASCADE.kv, 5.0, 150.0, 1.0),
-        "kp": (DEFAULT_CASCADE.kp, 0.2, 20.0, 0.1),
-        "amplitude": (1.0, 0.0, 4.0, 0.1),
-        "frequency": (1.0, 0.1, 10.0, 0.1),
-    }
-    return Panel(
-        params,
-        setup,
+    return panel_from(
+        {
+            "kv": (DEFAULT_CASCADE.kv, 5.0, 150.0, 1.0),
+            "kp": (DEFAULT_CASCADE.kp, 0.2, 20.0, 0.1),
+            "amplitude": (1.0, 0.0, 4.0, 0.1),
+            "frequency": (1.0, 0.1, 10.0, 0.1),
+        },
+        draw,
         update,
+        axes=[
+            dict(
+                xlabel="t [s]", ylabel="position p [m] (step of 1 m)", ylim=(-0.1, 1.6), legend=True
+            ),
+            dict(
+                xlabel="t [s]",
+                ylabel="position error [m] under wind",
+                ylim=(-0.02, 0.02),
+                legend=True,
+            ),
+        ],
         title="Cascade (PI speed inside P position) vs one PID on position",
         prompt="raise the outer gain kp towards 10: the ratio falls below 2 and the step rings "
         "(the loops couple); past about 16 the cascade is unstable. Then lower kv and see "
@@ -384,14 +405,11 @@ def family_panel(*, backend: str = "auto") -> Panel:
     t = np.linspace(0.0, 6.0, 401)
     n = 5
 
-    def setup(fig):
-        axes = fig.subplots(1, 2, sharey=True)
+    def draw(*axes):
         out = {}
         for ax, name in zip(axes, ("single", "cascade"), strict=True):
             for i in range(n):
                 out[f"{name} {i}"] = ax.plot(t, np.zeros_like(t), color=f"C{i}", lw=1.2)[0]
-            ax.set(xlabel="t [s]", title=f"{name} design", ylim=(-0.2, 2.0))
-        axes[0].set_ylabel("position p [m] (1 m step)")
         return out
 
     def update(v, art):
@@ -413,10 +431,20 @@ def family_panel(*, backend: str = "auto") -> Panel:
             f"single {unstable[0]}/{n}, cascade {unstable[1]}/{n}"
         )
 
-    return Panel(
+    return panel_from(
         {"spread": (2.0, 1.0, 10.0, 0.25)},
-        setup,
+        draw,
         update,
+        axes=[
+            dict(
+                xlabel="t [s]",
+                title="single design",
+                ylim=(-0.2, 2.0),
+                ylabel="position p [m] (1 m step)",
+            ),
+            dict(xlabel="t [s]", title="cascade design", ylim=(-0.2, 2.0)),
+        ],
+        subplots=dict(sharey=True),
         choices={"parameter": ["mass", "actuator lag"]},
         title="A fixed nominal design on plants it was not designed for",
         prompt="spread the mass by a factor 8: the PID loses stability at both ends, the "

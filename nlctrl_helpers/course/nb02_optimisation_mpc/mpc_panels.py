@@ -7,7 +7,8 @@
   run; a run takes a fraction of a second, so it starts on a Run button with a progress
   bar. The saturated LQR response is drawn for comparison.
 
-Both use :class:`~nlctrl_helpers.widgets.panels.Panel`; the model is
+Both are :class:`~nlctrl_helpers.widgets.panels.Panel` objects built with
+:func:`~nlctrl_helpers.widgets.builder.panel_from`; the model is
 :func:`~.discrete_plants.inverted_pendulum` with ``Q = diag(1, q_omega)``.
 
 Examples
@@ -49,15 +50,13 @@ def _pendulum_lqr(q_omega: float, r: float):
     return pend, K, P
 
 
-def _axes(fig, u_label="u [N m]"):
-    ax_x, ax_u = fig.subplots(1, 2)
-    ax_x.set_xlabel("t [s]")
-    ax_x.set_ylabel("state")
-    ax_u.set_xlabel("t [s]")
-    ax_u.set_ylabel(u_label)
-    for ax in (ax_x, ax_u):
-        ax.grid(True, alpha=0.3)
-    return ax_x, ax_u
+def _axes(x_label: str, x_title: str, u_title: str) -> list[dict]:
+    """Describe the axes of both panels: states (left), input (right); legends upper right."""
+    legend = {"loc": "upper right"}
+    return [
+        dict(xlabel="t [s]", ylabel=x_label, title=x_title, grid=True, legend=legend),
+        dict(xlabel="t [s]", ylabel="u [N m]", title=u_title, grid=True, legend=legend),
+    ]
 
 
 def optimal_control_panel(x0=(0.4, 0.0), *, q_omega: float = 1.0, backend: str = "auto"):
@@ -90,24 +89,18 @@ def optimal_control_panel(x0=(0.4, 0.0), *, q_omega: float = 1.0, backend: str =
         FiniteHorizonProblem,
         verify_optimality,
     )
-    from nlctrl_helpers.widgets.panels import Panel
+    from nlctrl_helpers.widgets.builder import panel_from
 
     x0 = np.asarray(x0, dtype=float)
 
-    def setup(fig):
-        ax_x, ax_u = _axes(fig)
-        art = {
+    def draw(ax_x, ax_u):
+        return {
             "theta": ax_x.plot([], [], "o-", ms=3, label="theta [rad]")[0],
             "omega": ax_x.plot([], [], "o-", ms=3, label="omega [rad/s]")[0],
             "u": ax_u.step([], [], where="post", color="tab:green", label="u*")[0],
             "u_high": ax_u.plot([], [], "k--", lw=1, label="bounds")[0],
             "u_low": ax_u.plot([], [], "k--", lw=1)[0],
         }
-        ax_x.legend(loc="upper right", fontsize="small")
-        ax_u.legend(loc="upper right", fontsize="small")
-        ax_x.set_title("optimal predicted states")
-        ax_u.set_title("optimal input sequence")
-        return art
 
     def update(values, art):
         T, r, u_max = int(round(values["T"])), values["r"], values["u_max"]
@@ -128,10 +121,11 @@ def optimal_control_panel(x0=(0.4, 0.0), *, q_omega: float = 1.0, backend: str =
         art["u_low"].set_data([t[0], t[-1]], [-u_max, -u_max])
         return f"J* = {res.cost:.4g}, {res.nit} iterations; KKT residual {report.kkt_residual:.0e}"
 
-    return Panel(
+    return panel_from(
         _SLIDERS,
-        setup,
+        draw,
         update,
+        axes=_axes("state", "optimal predicted states", "optimal input sequence"),
         title="Finite-horizon optimal control of the inverted pendulum",
         prompt="lower u_max to 2 and watch the input ride its bound; raise r and the input "
         "gets gentler; drop T to 3 and the plan gives up on the end of the horizon.",
@@ -173,14 +167,13 @@ def mpc_panel(x0=(0.4, 0.0), n_steps: int = 50, *, q_omega: float = 1.0, backend
     from nlctrl_helpers.course.nb02_optimisation_mpc.linear_quadratic import linear_feedback
     from nlctrl_helpers.course.nb02_optimisation_mpc.mpc import run_mpc
     from nlctrl_helpers.course.nb02_optimisation_mpc.optimal_control import FiniteHorizonProblem
-    from nlctrl_helpers.widgets.panels import Panel
+    from nlctrl_helpers.widgets.builder import panel_from
 
     x0 = np.asarray(x0, dtype=float)
     sliders = dict(_SLIDERS, T=(5.0, 1.0, 30.0, 1.0))
 
-    def setup(fig):
-        ax_x, ax_u = _axes(fig)
-        art = {
+    def draw(ax_x, ax_u):
+        return {
             "theta": ax_x.plot([], [], color="tab:blue", label="MPC")[0],
             "theta_lqr": ax_x.plot([], [], "--", color="tab:gray", label="LQR, saturated")[0],
             "u": ax_u.step([], [], where="post", color="tab:blue", label="MPC")[0],
@@ -188,12 +181,6 @@ def mpc_panel(x0=(0.4, 0.0), n_steps: int = 50, *, q_omega: float = 1.0, backend
             "u_high": ax_u.plot([], [], "k:", lw=1, label="bounds")[0],
             "u_low": ax_u.plot([], [], "k:", lw=1)[0],
         }
-        ax_x.set_ylabel("theta [rad]")
-        ax_x.legend(loc="upper right", fontsize="small")
-        ax_u.legend(loc="upper right", fontsize="small")
-        ax_x.set_title("closed-loop angle")
-        ax_u.set_title("applied input")
-        return art
 
     def update(values, art, progress=None):
         T, r, u_max = int(round(values["T"])), values["r"], values["u_max"]
@@ -228,10 +215,11 @@ def mpc_panel(x0=(0.4, 0.0), n_steps: int = 50, *, q_omega: float = 1.0, backend
             f"{1e3 * float(np.median(res.solve_time)):.1f} ms per step"
         )
 
-    return Panel(
+    return panel_from(
         sliders,
-        setup,
+        draw,
         update,
+        axes=_axes("theta [rad]", "closed-loop angle", "applied input"),
         choices={"terminal_cost": False},
         live=False,
         title="MPC (receding horizon) vs saturated LQR",

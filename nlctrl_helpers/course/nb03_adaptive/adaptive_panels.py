@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from nlctrl_helpers.widgets.builder import panel_from
 from nlctrl_helpers.widgets.plots import plot_time_response
 
 __all__ = ["mrac_panel", "scheduling_panel", "second_order_panel"]
@@ -29,6 +30,24 @@ _CONTROLLERS = {
     "fixed, designed at 2 kPa": ("fixed", 2.0),
     "fixed, designed at 40 kPa": ("fixed", 40.0),
 }
+
+
+def _estimates_panel(params, update, t0, outputs, estimates, ylabel, **panel_kwargs):
+    """Build a panel of outputs (left) and estimates with their (dashed) true values (right).
+
+    ``estimates`` lists the estimated quantities' labels, then as many true-value labels;
+    the artists are the lines of ``outputs`` and then of ``estimates``.
+    """
+
+    def draw(ax1, ax2):
+        _, _, out = plot_time_response(ax1, t0, np.zeros((len(outputs), t0.size)), outputs)
+        _, _, est = plot_time_response(ax2, t0, np.zeros((len(estimates), t0.size)), estimates)
+        for line in est[len(estimates) // 2 :]:
+            line.set_linestyle("--")
+        ax2.set_ylabel(ylabel)
+        return [*out, *est]
+
+    return panel_from(params, draw, update, axes=[{}, {}], figsize=(8.5, 3.2), **panel_kwargs)
 
 
 def _note(tr) -> str | None:
@@ -50,12 +69,10 @@ def scheduling_panel(**panel_kwargs):
     'diverged: escaped at t = 12.20 s'
     """
     from nlctrl_helpers.course.nb03_adaptive.gain_scheduling import fly, scheduling_parameters
-    from nlctrl_helpers.widgets.panels import Panel
 
     t0 = np.linspace(0, 20, 401)
 
-    def setup(fig):
-        ax1, ax2 = fig.subplots(2, 1, sharex=True)
+    def draw(ax1, ax2):
         _, _, lines = plot_time_response(
             ax1, t0, np.zeros((3, t0.size)), ["theta", "desired theta_m", "command"], "rad"
         )
@@ -65,12 +82,7 @@ def scheduling_panel(**panel_kwargs):
         ax3 = ax2.twinx()
         (kp_line,) = ax3.plot(t0, np.zeros(t0.size), color="tab:red", label="kp")
         ax3.set_ylabel("kp [rad/rad]", color="tab:red")
-        # Fixed limits that hold every case (qbar runs 1.9 -> 30 kPa in every manoeuvre, kp
-        # lies between its 40 kPa and 2 kPa designs): switching controller then redraws
-        # only the lines, and the curves stay comparable.
-        ax1.set_ylim(-0.15, 0.15)
-        ax2.set_ylim(0.0, 32.0)
-        ax3.set_ylim(-0.3, 2.2)
+        ax3.set_ylim(-0.3, 2.2)  # fixed limits, see below
         return [*lines, q_line, kp_line]
 
     def update(values, artists):
@@ -84,10 +96,15 @@ def scheduling_panel(**panel_kwargs):
         kp_line.set_data(tr.t, tr["kp"])
         return _note(tr)
 
-    return Panel(
+    return panel_from(
         scheduling_parameters(),
-        setup,
+        draw,
         update,
+        # Fixed limits that hold every case (qbar runs 1.9 -> 30 kPa in every manoeuvre, kp
+        # lies between its 40 kPa and 2 kPa designs): switching controller then redraws
+        # only the lines, and the curves stay comparable.
+        axes=[dict(ylim=(-0.15, 0.15)), dict(ylim=(0.0, 32.0))],
+        subplots=dict(nrows=2, sharex=True),
         choices={"controller": list(_CONTROLLERS)},
         title="Gain scheduling: pitch loop in a dive",
         prompt="pick 'fixed, designed at 2 kPa' and watch it diverge once the aircraft is fast; "
@@ -108,20 +125,8 @@ def mrac_panel(**panel_kwargs):
     """
     from nlctrl_helpers.core.simulation import simulate
     from nlctrl_helpers.course.nb03_adaptive.mrac import first_order_mrac, first_order_parameters
-    from nlctrl_helpers.widgets.panels import Panel
 
     t0 = np.linspace(0, 30, 301)
-
-    def setup(fig):
-        ax1, ax2 = fig.subplots(1, 2)
-        _, _, xl = plot_time_response(ax1, t0, np.zeros((2, t0.size)), ["x", "x_m"])
-        _, _, gl = plot_time_response(
-            ax2, t0, np.zeros((4, t0.size)), ["k", "l", "k* = a + a_m", "l* = a_m"]
-        )
-        gl[2].set_linestyle("--")
-        gl[3].set_linestyle("--")
-        ax2.set_ylabel("gains")
-        return [*xl, *gl]
 
     def update(values, artists):
         ref = values["reference"]
@@ -142,15 +147,17 @@ def mrac_panel(**panel_kwargs):
         ls.set_data(tr.t, np.full(tr.t.size, values["a_m"]))
         return _note(tr)
 
-    return Panel(
+    return _estimates_panel(
         first_order_parameters(),
-        setup,
         update,
+        t0,
+        ["x", "x_m"],
+        ["k", "l", "k* = a + a_m", "l* = a_m"],
+        "gains",
         choices={"reference": ["none", "step", "sine", "square"]},
         title="MRAC of xdot = a x + u",
         prompt="with reference 'none' k stops short of k*; switch to 'sine' and it converges. "
         "Try A = 0 with 'sine': no excitation, no convergence.",
-        figsize=(8.5, 3.2),
         **panel_kwargs,
     )
 
@@ -205,23 +212,8 @@ def second_order_panel(**panel_kwargs):
     True
     """
     from nlctrl_helpers.course.nb03_adaptive.mit_rule import second_order_parameters
-    from nlctrl_helpers.widgets.panels import Panel
 
     t0 = np.linspace(0, 60, 601)
-
-    def setup(fig):
-        ax1, ax2 = fig.subplots(1, 2)
-        _, _, yl = plot_time_response(ax1, t0, np.zeros((2, t0.size)), ["y", "y_m"])
-        _, _, tl = plot_time_response(
-            ax2,
-            t0,
-            np.zeros((4, t0.size)),
-            ["theta1", "theta2", "theta1* = a1 - 2", "theta2* = a2 - 1"],
-        )
-        tl[2].set_linestyle("--")
-        tl[3].set_linestyle("--")
-        ax2.set_ylabel("parameters")
-        return [*yl, *tl]
 
     def update(values, artists):
         params = {p.name: values[p.name] for p in second_order_parameters()}
@@ -233,14 +225,16 @@ def second_order_panel(**panel_kwargs):
         s2.set_data(tr.t, np.full(tr.t.size, values["a2"] - 1))
         return _note(tr)
 
-    return Panel(
+    return _estimates_panel(
         second_order_parameters(),
-        setup,
         update,
+        t0,
+        ["y", "y_m"],
+        ["theta1", "theta2", "theta1* = a1 - 2", "theta2* = a2 - 1"],
+        "parameters",
         choices={"law": list(_LAWS), "reference": ["sine", "square", "step"]},
         title="Adaptive laws for ydd = -a1 yd - a2 y + u",
         prompt="MIT rule: push gamma past 8 (A = 1) and the parameters stop converging; "
         "at A = 3 and gamma = 40 it diverges. Switch the law to 'Lyapunov' at the same gamma.",
-        figsize=(8.5, 3.2),
         **panel_kwargs,
     )

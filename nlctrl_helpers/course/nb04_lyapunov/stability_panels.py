@@ -12,7 +12,8 @@
 * :func:`discrete_panel` - ``x[k+1] = [[lam, h], [0, lam]] x[k]``: ``||x_k||``
   against ``x_k'Px_k``.
 
-Each function returns a :class:`~nlctrl_helpers.widgets.panels.Panel`; drive it
+Each function returns a :class:`~nlctrl_helpers.widgets.panels.Panel` (built with
+:func:`~nlctrl_helpers.widgets.builder.panel_from`); drive it
 headlessly with ``panel.set(...)`` and read ``panel.ok``.
 
 Examples
@@ -49,6 +50,7 @@ from nlctrl_helpers.course.nb04_lyapunov.stability_examples import (
     van_der_pol,
     vinograd,
 )
+from nlctrl_helpers.widgets.builder import panel_from
 from nlctrl_helpers.widgets.panels import Panel
 from nlctrl_helpers.widgets.plots import plot_phase_portrait
 
@@ -89,8 +91,7 @@ def _sign_rgba(vdot, g1, g2, flat_tol=0.02):
     return rgba
 
 
-def _portrait(fig, system, xlim, ylim, n_traj, labels, units):
-    ax = fig.add_subplot()
+def _portrait(ax, system, xlim, ylim, n_traj, labels, units):
     f = system.numeric_rhs()
     p0 = system.param_defaults
     X0 = np.zeros((2, n_traj)) + 0.1
@@ -147,10 +148,9 @@ def pendulum_panel(backend: str = "auto") -> Panel:
     xlim, ylim = (-2 * np.pi, 2 * np.pi), (-3.0, 3.0)
     X0 = np.vstack([np.linspace(-5.5, 5.5, 8), np.tile([2.5, -2.5], 4)])
 
-    def setup(fig):
-        art = _portrait(fig, system, xlim, ylim, X0.shape[1], ("angle x1", "rate x2"),
+    def draw(ax):
+        art = _portrait(ax, system, xlim, ylim, X0.shape[1], ("angle x1", "rate x2"),
                         ("rad", "rad/s"))  # fmt: skip
-        art["pp"].ax.set_title("damped pendulum")
         return {"art": art, "dyn": _portrait_artists(art)}
 
     def update(v, artists):
@@ -166,12 +166,13 @@ def pendulum_panel(backend: str = "auto") -> Panel:
             return f"0 < p12 < b: Vdot is negative definite near 0 (|x1| < pi); b = {b:g}"
         return f"p12 >= b = {b:g}: P is not positive definite and Vdot > 0 somewhere"
 
-    return Panel({"a": system.parameter("a"), "b": system.parameter("b"),
-                  "p12": (0.0, 0.0, 2.0, 0.05)}, setup, lambda v, a: update(v, a),
-                 title="Pendulum: energy vs a weighted Lyapunov candidate",
-                 prompt="Start at p12 = 0 (yellow band on x2 = 0: Vdot only semidefinite); "
-                 "raise p12 below b, then past b.",
-                 backend=backend, dpi=_DPI, figsize=(7.0, 4.2))  # fmt: skip
+    return panel_from({"a": system.parameter("a"), "b": system.parameter("b"),
+                       "p12": (0.0, 0.0, 2.0, 0.05)}, draw, update,
+                      axes=[dict(title="damped pendulum")],
+                      title="Pendulum: energy vs a weighted Lyapunov candidate",
+                      prompt="Start at p12 = 0 (yellow band on x2 = 0: Vdot only semidefinite); "
+                      "raise p12 below b, then past b.",
+                      backend=backend, dpi=_DPI, figsize=(7.0, 4.2))  # fmt: skip
 
 
 def cubic_panel(backend: str = "auto") -> Panel:
@@ -192,9 +193,8 @@ def cubic_panel(backend: str = "auto") -> Panel:
     xlim = ylim = (-1.5, 1.5)
     X0 = _circle(1.2, 6)
 
-    def setup(fig):
-        art = _portrait(fig, system, xlim, ylim, X0.shape[1], ("x1", "x2"), (None, None))
-        art["pp"].ax.set_title("cubic oscillator")
+    def draw(ax):
+        art = _portrait(ax, system, xlim, ylim, X0.shape[1], ("x1", "x2"), (None, None))
         return {"art": art, "dyn": _portrait_artists(art)}
 
     def update(v, artists):
@@ -209,11 +209,12 @@ def cubic_panel(backend: str = "auto") -> Panel:
         cross = "" if w == 1 else "; w2 != 1 adds an indefinite x1*x2 term to Vdot"
         return word + cross
 
-    return Panel({"sigma": system.parameter("sigma"), "w2": (1.0, 0.2, 3.0, 0.05)},
-                 setup, update, title="Cubic oscillator: linearisation is a centre",
-                 prompt="Move w2 away from 1 and watch Vdot turn positive near the origin; "
-                 "then flip sigma to +0.5.", backend=backend, dpi=_DPI,
-                 figsize=(5.5, 4.6))  # fmt: skip
+    return panel_from({"sigma": system.parameter("sigma"), "w2": (1.0, 0.2, 3.0, 0.05)},
+                      draw, update, axes=[dict(title="cubic oscillator")],
+                      title="Cubic oscillator: linearisation is a centre",
+                      prompt="Move w2 away from 1 and watch Vdot turn positive near the origin; "
+                      "then flip sigma to +0.5.", backend=backend, dpi=_DPI,
+                      figsize=(5.5, 4.6))  # fmt: skip
 
 
 def region_panel(backend: str = "auto") -> Panel:
@@ -234,8 +235,7 @@ def region_panel(backend: str = "auto") -> Panel:
     X0 = _circle(2.6, 8, phase=0.2)
     lim = (-3.5, 3.5)
 
-    def setup(fig):
-        ax = fig.add_subplot()
+    def draw(ax):
         f = system.numeric_rhs()
         pp = plot_phase_portrait(lambda X: f(0.0, X, None, system.param_defaults), lim, lim,
                                  trajectories=[X0[:, [i, i]] for i in range(X0.shape[1])],
@@ -244,7 +244,6 @@ def region_panel(backend: str = "auto") -> Panel:
         (ell,) = ax.plot([], [], color="tab:green", linewidth=2.0, label="V <= c (proved)")
         (zero,) = ax.plot([], [], ":", color="k", linewidth=1.0, label="Vdot = 0")
         ax.legend(handles=[cyc, ell, zero], loc="upper right", fontsize="small")
-        ax.set_title("reversed Van der Pol")
         return {"pp": pp, "f": f, "cyc": cyc, "ell": ell, "zero": zero,
                 "dyn": [pp.field, cyc, ell, zero, *pp.dynamic_artists]}  # fmt: skip
 
@@ -273,11 +272,12 @@ def region_panel(backend: str = "auto") -> Panel:
         art["pp"].set_trajectories(tr.x, tr.escaped)
         return f"c = {est.c:.3g} (limited by {est.limited_by})"
 
-    return Panel({"mu": system.parameter("mu"), "q": (1.0, 0.1, 10.0, 0.1)}, setup,
-                 update, title="Where the linearisation's V still proves decrease",
-                 prompt="Change q: the proved ellipse changes shape but never fills the basin; "
-                 "raise mu and watch both change.", backend=backend, dpi=_DPI,
-                 figsize=(5.5, 4.8))  # fmt: skip
+    return panel_from({"mu": system.parameter("mu"), "q": (1.0, 0.1, 10.0, 0.1)}, draw,
+                      update, axes=[dict(title="reversed Van der Pol")],
+                      title="Where the linearisation's V still proves decrease",
+                      prompt="Change q: the proved ellipse changes shape but never fills the "
+                      "basin; raise mu and watch both change.", backend=backend, dpi=_DPI,
+                      figsize=(5.5, 4.8))  # fmt: skip
 
 
 def discrete_panel(backend: str = "auto") -> Panel:
@@ -294,19 +294,14 @@ def discrete_panel(backend: str = "auto") -> Panel:
 
     k = np.arange(41)
 
-    def setup(fig):
-        ax = fig.add_subplot()
+    def draw(ax):
         (n_line,) = ax.semilogy(k, np.ones_like(k, dtype=float), "o-", markersize=3,
                                 label="||x_k|| / ||x_0||")  # fmt: skip
         (v_line,) = ax.semilogy(k, np.ones_like(k, dtype=float), "s-", markersize=3,
                                 label="V_k / V_0,  V = x'Px")  # fmt: skip
         (r_line,) = ax.semilogy(k, np.ones_like(k, dtype=float), "--", color="0.4",
                                 label="lambda_A^k (the notes' bound)")  # fmt: skip
-        ax.set_xlabel("step k")
-        ax.set_ylabel("relative size")
-        ax.set_ylim(1e-8, 1e2)
-        ax.legend(loc="lower left", fontsize="small")
-        ax.set_title("x[k+1] = A x[k],  A = [[lam, h], [0, lam]]")
+        ax.set_ylim(1e-8, 1e2)  # after semilogy, which sets the scale
         return [n_line, v_line, r_line]
 
     def update(v, lines):
@@ -328,10 +323,13 @@ def discrete_panel(backend: str = "auto") -> Panel:
         lines[1].set_data([], [])
         return f"||A|| = {gain:.3g}, lambda_A = {abs(lam):.3g} >= 1: no P exists, unstable"
 
-    return Panel({"lam": (0.8, 0.0, 1.1, 0.01), "h": (2.0, 0.0, 5.0, 0.1)}, setup, update,
-                 title="Discrete time: the norm can grow while V = x'Px falls",
-                 prompt="Set h = 0 (normal A: the notes' bound holds), then raise h.",
-                 backend=backend, dpi=_DPI, figsize=(6.0, 3.8))  # fmt: skip
+    return panel_from({"lam": (0.8, 0.0, 1.1, 0.01), "h": (2.0, 0.0, 5.0, 0.1)}, draw, update,
+                      axes=[dict(xlabel="step k", ylabel="relative size",
+                                 title="x[k+1] = A x[k],  A = [[lam, h], [0, lam]]",
+                                 legend=dict(loc="lower left"))],
+                      title="Discrete time: the norm can grow while V = x'Px falls",
+                      prompt="Set h = 0 (normal A: the notes' bound holds), then raise h.",
+                      backend=backend, dpi=_DPI, figsize=(6.0, 3.8))  # fmt: skip
 
 
 _CONCEPTS = {
@@ -354,18 +352,12 @@ def concepts_panel(backend: str = "auto") -> Panel:
     """
     n = 8
 
-    def setup(fig):
-        ax1, ax2 = fig.subplots(1, 2)
+    def draw(ax1, ax2):
         lines = [ax1.plot([], [], linewidth=1.0)[0] for _ in range(n)]
         norms = [ax2.semilogy([], [], linewidth=1.0)[0] for _ in range(n)]
         (ball,) = ax1.plot([], [], "k--", linewidth=1.0, label="||x0|| = delta")
-        ax1.set_xlabel("x1")
-        ax1.set_ylabel("x2")
         ax1.set_aspect("equal", adjustable="datalim")
-        ax1.legend(loc="upper right", fontsize="small")
-        ax2.set_xlabel("t [s]")
-        ax2.set_ylabel("||x(t)||")
-        ax2.set_ylim(1e-4, 3.0)
+        ax2.set_ylim(1e-4, 3.0)  # after semilogy, which sets the scale
         return {"lines": lines, "norms": norms, "ball": ball, "ax1": ax1, "ax2": ax2,
                 "dyn": [*lines, *norms, ball]}  # fmt: skip
 
@@ -386,8 +378,10 @@ def concepts_panel(backend: str = "auto") -> Panel:
         peak = float(np.max(np.linalg.norm(tr.x, axis=0)))
         return f"max ||x(t)|| = {peak:.3g} from ||x0|| = {delta:g}"
 
-    return Panel({"delta": (0.3, 0.01, 1.0, 0.01)}, setup, update,
-                 choices={"example": list(_CONCEPTS)},
-                 title="Stability concepts: start at radius delta, watch ||x(t)||",
-                 prompt="Pick Vinograd and shrink delta: the excursion does not shrink.",
-                 backend=backend, dpi=_DPI, figsize=(9.0, 3.8))  # fmt: skip
+    return panel_from({"delta": (0.3, 0.01, 1.0, 0.01)}, draw, update,
+                      axes=[dict(xlabel="x1", ylabel="x2", legend=dict(loc="upper right")),
+                            dict(xlabel="t [s]", ylabel="||x(t)||")],
+                      choices={"example": list(_CONCEPTS)},
+                      title="Stability concepts: start at radius delta, watch ||x(t)||",
+                      prompt="Pick Vinograd and shrink delta: the excursion does not shrink.",
+                      backend=backend, dpi=_DPI, figsize=(9.0, 3.8))  # fmt: skip

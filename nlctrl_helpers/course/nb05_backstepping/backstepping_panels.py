@@ -32,9 +32,12 @@ from nlctrl_helpers.course.nb05_backstepping.backstepping import (
     BacksteppingDesign,
     saturate,
 )
+from nlctrl_helpers.widgets.builder import lines, panel_from
 from nlctrl_helpers.widgets.panels import Panel
 
 __all__ = ["response_panel", "saturation_panel"]
+
+_LEGEND = {"loc": "upper right"}
 
 
 def _parts(design):
@@ -128,43 +131,42 @@ def response_panel(
                 raise ValueError(f"ylims[{i}]: low ({low:g}) must be < high ({high:g})")
             homes[i] = (low, high)
 
-    def setup(fig):
-        axes = fig.subplots(3, 1, sharex=True)
+    def draw(*axes):
         t = np.linspace(0.0, t_final, n_points)
         for ax, home in zip(axes, homes, strict=True):
             if home is not None:  # an invisible line spanning the home range: autoscaling keeps it
                 ax.plot([0.0, t_final], home, color="none", linestyle="none", label="_home")
-        lines = {}
-        for n in names:
-            lines[n] = axes[0].plot(t, np.zeros_like(t), label=n)[0]
-        for n in z_names:
-            lines[n] = axes[1].plot(t, np.zeros_like(t), label=n)[0]
-        lines[effort] = axes[2].plot(t, np.zeros_like(t), color="tab:red", label=effort)[0]
-        axes[0].set_ylabel("states")
-        axes[1].set_ylabel("z")
-        axes[2].set_ylabel(f"effort {effort}")
-        axes[2].set_xlabel("t [s]")
-        for ax in axes:
-            ax.grid(True, alpha=0.3)
-            ax.legend(loc="upper right", fontsize="small")
-        return lines
+        return {
+            **lines(axes[0], names, t),
+            **lines(axes[1], z_names, t),
+            **lines(axes[2], [effort], t, color="tab:red"),
+        }
 
-    def update(values, lines):
+    def update(values, art):
         start = [values[n] for n in ic_names] if ic_names else x0
         params = {n: values[n] for n in gain_names}
         tr = simulate(cl, start, t_final, params, rtol=1e-7, atol=1e-9, n_points=n_points)
         if not tr.ok:
             return tr
-        for n in names:
-            lines[n].set_data(tr.t, tr[n])
-        for n in z_names:
-            lines[n].set_data(tr.t, tr[n])
-        lines[effort].set_data(tr.t, tr[effort])
+        for n, line in art.items():
+            line.set_data(tr.t, tr[n])
         i = int(np.argmax(np.abs(tr[effort])))
         return f"peak |{effort}| = {abs(tr[effort][i]):.4g} at t = {tr.t[i]:.2f} s"
 
-    return Panel(
-        sliders, setup, update, title=title, prompt=prompt, backend=backend, figsize=(8.0, 5.5)
+    return panel_from(
+        sliders,
+        draw,
+        update,
+        axes=[
+            dict(ylabel="states", grid=True, legend=_LEGEND),
+            dict(ylabel="z", grid=True, legend=_LEGEND),
+            dict(ylabel=f"effort {effort}", xlabel="t [s]", grid=True, legend=_LEGEND),
+        ],
+        subplots=dict(nrows=3, sharex=True),
+        title=title,
+        prompt=prompt,
+        backend=backend,
+        figsize=(8.0, 5.5),
     )
 
 
@@ -252,38 +254,41 @@ def saturation_panel(
     except ValueError:  # gains outside the slider ranges: substitute them instead
         free = simulate(closed.subs(gains), x0, t_final, n_points=n_points)
 
-    def setup(fig):
-        ax_x, ax_u = fig.subplots(2, 1, sharex=True)
-        lines = {
+    def draw(ax_x, ax_u):
+        art = {
             "xi": ax_x.plot(free.t, free["xi"], color="tab:blue", label="xi (limited)")[0],
             "escape": ax_x.axvline(0.0, color="tab:red", ls=":", label="escape"),
             "nu": ax_u.plot(free.t, free["nu"], color="tab:red", label="nu (limited)")[0],
         }
         ax_x.plot(free.t, free["xi"], color="0.6", ls="--", label="xi without limit")
         ax_u.plot(free.t, free["nu"], color="0.6", ls="--", label="nu without limit")
-        ax_x.set_ylim(*xi_limits)
-        ax_x.set_ylabel("xi")
-        ax_u.set_ylabel("control effort nu")
-        ax_u.set_xlabel("t [s]")
-        for ax in (ax_x, ax_u):
-            ax.grid(True, alpha=0.3)
-            ax.legend(loc="upper right", fontsize="small")
-        return lines
+        return art
 
-    def update(values, lines):
+    def update(values, art):
         tr = simulate(sat, x0, t_final, {limit.name: values[limit.name]}, n_points=n_points)
         if tr.status not in ("ok", "escaped"):
             return tr
         keep = np.isfinite(tr["xi"])
-        lines["xi"].set_data(tr.t[keep], tr["xi"][keep])
-        lines["nu"].set_data(tr.t[keep], tr["nu"][keep])
+        art["xi"].set_data(tr.t[keep], tr["xi"][keep])
+        art["nu"].set_data(tr.t[keep], tr["nu"][keep])
         if tr.status == "escaped":
-            lines["escape"].set_xdata([tr.t_escape, tr.t_escape])
-            lines["escape"].set_visible(True)
+            art["escape"].set_xdata([tr.t_escape, tr.t_escape])
+            art["escape"].set_visible(True)
             return f"escaped at t = {tr.t_escape:.4f} s: the limited control cannot hold xi"
-        lines["escape"].set_visible(False)
+        art["escape"].set_visible(False)
         return f"converges: xi(T) = {tr['xi'][-1]:.2e}"
 
-    return Panel(
-        [limit], setup, update, title=title, prompt=prompt, backend=backend, figsize=(8.0, 4.5)
+    return panel_from(
+        [limit],
+        draw,
+        update,
+        axes=[
+            dict(ylabel="xi", ylim=xi_limits, grid=True, legend=_LEGEND),
+            dict(ylabel="control effort nu", xlabel="t [s]", grid=True, legend=_LEGEND),
+        ],
+        subplots=dict(nrows=2, sharex=True),
+        title=title,
+        prompt=prompt,
+        backend=backend,
+        figsize=(8.0, 4.5),
     )

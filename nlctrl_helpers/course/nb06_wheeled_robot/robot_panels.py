@@ -26,6 +26,7 @@ from nlctrl_helpers.course.nb06_wheeled_robot.unicycle_sim import (
     simulate_sampled_robot,
 )
 from nlctrl_helpers.course.nb06_wheeled_robot.unicycle_steering import GAIN_PARAMS
+from nlctrl_helpers.widgets.builder import panel_from
 
 __all__ = ["START_PARAMS", "NOISE_PARAMS", "limits_noise_panel", "steering_panel"]
 
@@ -78,25 +79,15 @@ def steering_panel(backend: str = "auto", *, t_final: float = _T_FINAL):
     >>> p.set(theta0_deg=90.0); p.ok
     True
     """
-    from nlctrl_helpers.widgets.panels import Panel
-
     t = np.linspace(0.0, t_final, 241)
     store = {}
 
-    def setup(fig):
-        ax_p, ax_z = fig.subplots(1, 2, width_ratios=[1.0, 1.3], gridspec_kw=_STEERING_GRID)
+    def draw(ax_p, ax_z):
         path = draw_path(ax_p, np.zeros((3, 2)), n_arrows=10, arrow_length=0.3)
         draw_goal(ax_p, size=0.5)
-        ax_p.set(xlim=(-_REACH, _REACH), ylim=(-_REACH, _REACH), xlabel="x [m]", ylabel="y [m]")
-        ax_p.set_aspect("equal")
-        ax_p.set_title("path (arrows: heading)")
-        ax_p.grid(True, alpha=0.3)
         lines = [ax_z.plot(t, 0 * t, label=lab)[0] for lab in ("$z_1$ [m]", "$z_2$", "$z_3$")]
         ax_z.axhline(0.0, color="gray", lw=0.8)
-        ax_z.set(xlim=(0, t_final), ylim=(-3.3, _REACH), xlabel="time t [s]")
-        ax_z.set(ylabel="coordinate [m or rad]", title="polar coordinates (angles wrapped)")
         ax_z.legend(loc="upper right")
-        ax_z.grid(True, alpha=0.3)
         store["path"] = path
         return {"path": path.artists(), "z": lines}
 
@@ -112,10 +103,30 @@ def steering_panel(backend: str = "auto", *, t_final: float = _T_FINAL):
                 line.set_data(traj.t, zi)
         return traj
 
-    return Panel(
+    return panel_from(
         [*START_PARAMS, *GAIN_PARAMS],
-        setup,
+        draw,
         update,
+        axes=[
+            dict(
+                xlim=(-_REACH, _REACH),
+                ylim=(-_REACH, _REACH),
+                xlabel="x [m]",
+                ylabel="y [m]",
+                aspect="equal",
+                title="path (arrows: heading)",
+                grid=True,
+            ),
+            dict(
+                xlim=(0, t_final),
+                ylim=(-3.3, _REACH),
+                xlabel="time t [s]",
+                ylabel="coordinate [m or rad]",
+                title="polar coordinates (angles wrapped)",
+                grid=True,
+            ),
+        ],
+        subplots=dict(width_ratios=[1.0, 1.3], gridspec_kw=_STEERING_GRID),
         title="Steering the robot to the goal",
         prompt="start behind the goal (x0 > 0 facing it, theta0 = 180); then set h small: "
         "the robot still arrives, but z2 (and the heading) settle slowly",
@@ -161,28 +172,18 @@ def limits_noise_panel(
     >>> p.set(sigma=0.02); p.ok
     True
     """
-    from nlctrl_helpers.widgets.panels import Panel
-
     pose0 = np.asarray(pose0, dtype=float)
     n_steps = int(np.ceil(t_final / period - 1e-9)) + 1
     t = np.arange(n_steps) * period
 
-    def setup(fig):
-        ax_p, ax_d = fig.subplots(1, 2, gridspec_kw=_NOISE_GRID)
+    def draw(ax_p, ax_d):
         paths = [
             ax_p.plot([], [], lw=1.5 if j == 0 else 0.8, alpha=1.0 if j == 0 else 0.6)[0]
             for j in range(n_runs)
         ]
         draw_goal(ax_p, size=0.3)
         ax_p.plot([pose0[0]], [pose0[1]], "ko", ms=5)
-        ax_p.set(xlim=(-2.8, 1.2), ylim=(-1.0, 2.0), xlabel="x [m]", ylabel="y [m]")
-        ax_p.set_aspect("equal", adjustable="box")
-        ax_p.set_title(f"{n_runs} noise realisations")
-        ax_p.grid(True, alpha=0.3)
-        dist = [ax_d.semilogy(t, 1 + 0 * t, lw=1)[0] for _ in range(n_runs)]
-        ax_d.set(xlim=(0, t_final), ylim=(1e-4, 5.0), xlabel="time t [s]")
-        ax_d.set(ylabel="distance to goal $z_1$ [m]", title="distance (log scale)")
-        ax_d.grid(True, which="both", alpha=0.3)
+        dist = [ax_d.plot(t, 1 + 0 * t, lw=1)[0] for _ in range(n_runs)]
         return {"paths": paths, "dist": dist}
 
     def update(values, artists):
@@ -207,10 +208,32 @@ def limits_noise_panel(
             " deg"
         )
 
-    return Panel(
+    return panel_from(
         [*LIMIT_PARAMS, *NOISE_PARAMS],
-        setup,
+        draw,
         update,
+        axes=[
+            dict(
+                xlim=(-2.8, 1.2),
+                ylim=(-1.0, 2.0),
+                xlabel="x [m]",
+                ylabel="y [m]",
+                aspect="equal",
+                adjustable="box",
+                title=f"{n_runs} noise realisations",
+                grid=True,
+            ),
+            dict(
+                yscale="log",
+                xlim=(0, t_final),
+                ylim=(1e-4, 5.0),
+                xlabel="time t [s]",
+                ylabel="distance to goal $z_1$ [m]",
+                title="distance (log scale)",
+                grid=dict(which="both", alpha=0.3),
+            ),
+        ],
+        subplots=dict(gridspec_kw=_NOISE_GRID),
         choices={"limits": ["scale", "clip", "none"]},
         title=f"Input limits and measurement noise (digital controller, T = {period:g} s)",
         prompt="set sigma = 0.02 m: the robot reaches the goal region but keeps twitching "

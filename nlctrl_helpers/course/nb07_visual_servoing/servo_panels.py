@@ -36,6 +36,7 @@ from nlctrl_helpers.course.nb07_visual_servoing.spherical_camera import (
     image_jacobian,
     project,
 )
+from nlctrl_helpers.widgets.builder import panel_from
 
 __all__ = ["initial_pose", "gamma_panel", "servo_panel", "robustness_panel", "PANEL_PARAMETERS"]
 
@@ -92,6 +93,16 @@ def _note(run) -> str:
     return f"{run.status}: {run.message} (drawn up to there)"
 
 
+def _steps_axes(n_steps: int, ylabel: str, ylim, title: str, **more) -> dict:
+    """Describe a log-scaled axes over the steps ``0 .. n_steps`` for ``panel_from``.
+
+    The limits are fixed, so every update is a blit.
+    """
+    xlim = (-0.05 * n_steps, 1.05 * n_steps)
+    return dict(yscale="log", xlabel="step k", ylabel=ylabel, xlim=xlim, ylim=ylim, title=title,
+                **more)  # fmt: skip
+
+
 def gamma_panel(backend: str = "auto"):
     """Panel: ``V_k`` of the linear feature model and of the true camera, against ``gamma``.
 
@@ -101,36 +112,19 @@ def gamma_panel(backend: str = "auto"):
     >>> p.set(gamma=2.3); p.ok, "diverged" in p.status
     (True, True)
     """
-    from nlctrl_helpers.widgets.panels import Panel
-
     n_steps = 40
     steps = np.arange(n_steps + 1, dtype=float)
     grid = np.linspace(0.0, 2.5, 251)
 
-    def setup(fig):
-        ax_v, ax_g = fig.subplots(1, 2, width_ratios=(1.6, 1))
-        (lin,) = ax_v.semilogy(steps, np.ones_like(steps), "C0o-", ms=3, label="linear model")
-        (true,) = ax_v.semilogy(steps, np.ones_like(steps), "C1.-", label="true camera")
-        ax_v.set(
-            xlabel="step k",
-            ylabel="V_k = e'e [rad^2]",
-            xlim=(-0.05 * n_steps, 1.05 * n_steps),  # fixed limits: every update is a blit
-            ylim=(1e-20, 1e4),
-            title="V along the loop (initial pose error scale 0.3)",
-        )
+    def draw(ax_v, ax_g):
+        (lin,) = ax_v.plot(steps, np.ones_like(steps), "C0o-", ms=3, label="linear model")
+        (true,) = ax_v.plot(steps, np.ones_like(steps), "C1.-", label="true camera")
         light_log_axis(ax_v)
         ax_v.legend(loc="lower left")
         ax_g.plot(grid, -grid * (2 - grid), "k-", lw=1)
         ax_g.axhline(0, color="0.6", lw=0.8)
         ax_g.axvspan(2.0, 2.5, color="C3", alpha=0.1)
         (mark,) = ax_g.plot([0.5], [-0.75], "C3o", ms=8)
-        ax_g.set(
-            xlabel="gamma",
-            ylabel="Delta V / |Pi e|^2 = -gamma (2 - gamma)",
-            title="the lemma's decrease per step",
-            xlim=(-0.125, 2.625),  # the gamma slider's range with margins
-            ylim=(-1.2, 1.4),
-        )
         return {"linear": lin, "true": true, "mark": mark}
 
     def update(values, artists):
@@ -147,10 +141,26 @@ def gamma_panel(backend: str = "auto"):
         lin = "linear model diverged" if np.isnan(V_lin[-1]) else "linear model ok"
         return f"{lin}; true camera: {_note(run)}"
 
-    return Panel(
+    return panel_from(
         [PANEL_PARAMETERS["gamma"], PANEL_PARAMETERS["n_points"]],
-        setup,
+        draw,
         update,
+        axes=[
+            _steps_axes(
+                n_steps,
+                "V_k = e'e [rad^2]",
+                (1e-20, 1e4),
+                "V along the loop (initial pose error scale 0.3)",
+            ),  # fmt: skip
+            dict(  # fixed limits: the gamma slider's range with margins
+                xlabel="gamma",
+                ylabel="Delta V / |Pi e|^2 = -gamma (2 - gamma)",
+                title="the lemma's decrease per step",
+                xlim=(-0.125, 2.625),
+                ylim=(-1.2, 1.4),
+            ),
+        ],
+        subplots=dict(width_ratios=(1.6, 1)),
         title="The gain gamma: linear feature model vs the true camera",
         prompt="set gamma = 1 (one step for N = 3 in the linear model), then 1.9, then push it "
         "past 2 and watch both diverge; try N = 3 against N = 8.",
@@ -171,7 +181,6 @@ def servo_panel(backend: str = "auto"):
     True
     """
     from nlctrl_helpers.course.nb07_visual_servoing.servo_plots import plot_servo_run
-    from nlctrl_helpers.widgets.panels import Panel
 
     n_steps = 60
     state = {}
@@ -192,7 +201,7 @@ def servo_panel(backend: str = "auto"):
         )
         return P, run
 
-    def setup(fig):
+    def draw(fig):
         P = target_points(4)  # a one-step run to create the artists; update fills them in
         run = simulate_servo(P, initial_pose(0.5), n_steps=1)
         _, artists = plot_servo_run(run, P, fig=fig, max_points=8)
@@ -210,10 +219,11 @@ def servo_panel(backend: str = "auto"):
         speed = np.nanmax(np.linalg.norm(run.u[:3], axis=0)) if run.n_steps else 0.0
         return f"{_note(run)}; peak |v| = {speed:.2g} m/s, {run.n_steps * run.dT:.3g} s"
 
-    panel = Panel(
+    panel = panel_from(
         [PANEL_PARAMETERS[k] for k in ("gamma", "dT", "n_points", "pose_error")],
-        setup,
+        draw,
         update,
+        axes=None,  # plot_servo_run makes them
         choices={"rule": ["fixed", "lookahead"], "speed limit": False},
         title="Visual servoing with the true camera",
         prompt="raise pose_error until the fixed gain fails (red triangles: V grew), then switch "
@@ -234,29 +244,18 @@ def robustness_panel(backend: str = "auto"):
     >>> p.set(range_scale=2.5, gamma=1.0); p.ok, "escaped" in p.status
     (True, True)
     """
-    from nlctrl_helpers.widgets.panels import Panel
-
     n_steps = 120
     steps = np.arange(n_steps + 1, dtype=float)
 
-    def setup(fig):
-        ax = fig.add_subplot()
-        (err,) = ax.semilogy(steps, np.ones_like(steps), "C0.-", ms=3, label="|e_k| (true)")
-        (floor,) = ax.semilogy(
+    def draw(ax):
+        (err,) = ax.plot(steps, np.ones_like(steps), "C0.-", ms=3, label="|e_k| (true)")
+        (floor,) = ax.plot(
             steps[[0, -1]],
             [1e-3, 1e-3],
             "k--",
             label="predicted noise floor sqrt(6 gamma sigma^2/(2-gamma))",
         )
-        ax.set(
-            xlabel="step k",
-            ylabel="|e_k| [rad]",
-            xlim=(-0.05 * n_steps, 1.05 * n_steps),  # fixed limits: every update is a blit
-            ylim=(1e-6, 20),
-            title="4 points, noisy features, ranges misestimated by a factor",
-        )
         light_log_axis(ax)
-        ax.legend(loc="upper right", fontsize=8)
         return {"error": err, "floor": floor}
 
     def update(values, artists):
@@ -280,15 +279,24 @@ def robustness_panel(backend: str = "auto"):
             f"gamma = {gamma:g} is {verdict} the linear stable range (0, {limit:.3g}); {_note(run)}"
         )
 
-    return Panel(
+    return panel_from(
         [
             Parameter("gamma", 0.5, 0.05, 1.95, 0.05, description="gain"),
             PANEL_PARAMETERS["noise"],
             PANEL_PARAMETERS["range_scale"],
             Parameter("pose_error", 0.3, 0.0, 1.5, 0.05, description="initial pose error"),
         ],
-        setup,
+        draw,
         update,
+        axes=[
+            _steps_axes(
+                n_steps,
+                "|e_k| [rad]",
+                (1e-6, 20),
+                "4 points, noisy features, ranges misestimated by a factor",
+                legend=dict(loc="upper right", fontsize=8),
+            )
+        ],
         title="Past the notes: noise and a wrong range estimate",
         prompt="raise gamma with noise on: the floor rises like gamma/(2-gamma); set range_scale "
         "to 2 and find the largest gamma that still converges (compare 2/range_scale).",
