@@ -48,6 +48,9 @@ _T_FINAL = 20.0
 # panel costs about half as much without the layout engine.
 _STEERING_GRID = {"left": 0.04, "right": 0.98, "bottom": 0.114, "top": 0.94, "wspace": 0.139}
 _NOISE_GRID = {"left": 0.068, "right": 0.99, "bottom": 0.119, "top": 0.936, "wspace": 0.168}
+# the two kinds of axes of both panels (descriptions for panel_from)
+_PLANE = dict(xlabel="x [m]", ylabel="y [m]", aspect="equal", grid=True)
+_TIME = dict(xlabel="time t [s]", grid=True)
 
 
 def _pose0(values) -> np.ndarray:
@@ -109,21 +112,17 @@ def steering_panel(backend: str = "auto", *, t_final: float = _T_FINAL):
         update,
         axes=[
             dict(
+                _PLANE,
                 xlim=(-_REACH, _REACH),
                 ylim=(-_REACH, _REACH),
-                xlabel="x [m]",
-                ylabel="y [m]",
-                aspect="equal",
                 title="path (arrows: heading)",
-                grid=True,
             ),
             dict(
+                _TIME,
                 xlim=(0, t_final),
                 ylim=(-3.3, _REACH),
-                xlabel="time t [s]",
                 ylabel="coordinate [m or rad]",
                 title="polar coordinates (angles wrapped)",
-                grid=True,
             ),
         ],
         subplots=dict(width_ratios=[1.0, 1.3], gridspec_kw=_STEERING_GRID),
@@ -214,20 +213,17 @@ def limits_noise_panel(
         update,
         axes=[
             dict(
+                _PLANE,
                 xlim=(-2.8, 1.2),
                 ylim=(-1.0, 2.0),
-                xlabel="x [m]",
-                ylabel="y [m]",
-                aspect="equal",
                 adjustable="box",
                 title=f"{n_runs} noise realisations",
-                grid=True,
             ),
             dict(
+                _TIME,
                 yscale="log",
                 xlim=(0, t_final),
                 ylim=(1e-4, 5.0),
-                xlabel="time t [s]",
                 ylabel="distance to goal $z_1$ [m]",
                 title="distance (log scale)",
                 grid=dict(which="both", alpha=0.3),
