@@ -20,6 +20,7 @@ from matplotlib.figure import Figure
 from scipy.integrate import solve_ivp
 
 from nlctrl_helpers.widgets._canvas import Blitter, png_bytes
+from nlctrl_helpers.widgets.builder import panel_from
 from nlctrl_helpers.widgets.panels import Panel
 from nlctrl_helpers.widgets.plots import plot_time_response
 
@@ -78,8 +79,14 @@ def timed(func, repeat) -> list[float]:
 
 
 def setup_two_axes(simulate):
-    def setup(fig):
-        ax1, ax2 = fig.subplots(1, 2)
+    draw, update = draw_two_axes(simulate)
+    return (lambda fig: draw(*fig.subplots(1, 2))), update
+
+
+def draw_two_axes(simulate):
+    """The figure's artists on two given axes (for Panel via setup, or for panel_from)."""
+
+    def draw(ax1, ax2):
         x = simulate(1.0, 0.5)
         _, _, lines = plot_time_response(ax1, T, x, ["angle", "rate"], ["rad", "rad/s"])
         (phase,) = ax2.plot(x[0], x[1])
@@ -96,7 +103,7 @@ def setup_two_axes(simulate):
         artists[1].set_ydata(x[1])
         artists[2].set_data(x[0], x[1])
 
-    return setup, update
+    return draw, update
 
 
 def sweep(i):
@@ -128,7 +135,7 @@ def main(repeat: int) -> None:
                  *stats(timed(lambda i: png_bytes(fig.canvas), repeat))))  # fmt: skip
 
     # end to end through the Panel (update callback + draw + sending the frame)
-    panels = [("image", {})]
+    panels = [("image", {}), ("image", {"builder": True})]
     try:
         import ipympl  # noqa: F401
 
@@ -141,9 +148,14 @@ def main(repeat: int) -> None:
         pass
     e2e = []
     for backend, opts in panels:
-        setup, update = setup_two_axes(sim)
-        panel = Panel(PARAMS, setup, update, backend=backend)
-        label = backend
+        if opts.get("builder"):
+            draw, update = draw_two_axes(sim)
+            panel = panel_from(PARAMS, draw, update, axes=[{}, {}], backend=backend)
+            label = f"{backend}, built with panel_from"
+        else:
+            setup, update = setup_two_axes(sim)
+            panel = Panel(PARAMS, setup, update, backend=backend)
+            label = backend
         if backend == "ipympl":
             # Until the browser view reports "initialized", ipympl also re-encodes a
             # full PNG per frame for embedding; afterwards it sends only diff frames.
