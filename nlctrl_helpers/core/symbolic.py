@@ -6,10 +6,14 @@ wall-clock time of simplification by running it in a separate process that is
 killed when time is up, and they back every symbolic verdict with a numeric
 spot check at random points.
 
+* :func:`call_bounded` - run any function with a wall-clock time limit (the one
+  time bound of the package; the exercise checks use it too).
 * :func:`bounded_simplify` - simplify with a time limit.
 * :func:`check_identity` - is ``expr == expected``? Returns an
   :class:`IdentityCheck` with the method used, the residual and a
   counterexample when the identity fails.
+* :func:`sample_values` - the deterministic random test values of a symbol (the
+  one sampler behind :func:`check_identity` and the exercise checks).
 * :class:`CoordinateChange` / :func:`change_of_variables` - rewrite expressions
   and vector fields in new coordinates (e.g. backstepping ``z = eta - phi(xi)``).
 
@@ -24,8 +28,10 @@ True
 from __future__ import annotations
 
 import multiprocessing
+import pickle
 import time
 import warnings
+import zlib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
@@ -39,6 +45,8 @@ from nlctrl_helpers.core._lambdify import lambdify
 from nlctrl_helpers.core._validate import finite_scalar, positive
 
 __all__ = [
+    "call_bounded",
+    "sample_values",
     "SimplifyTimeout",
     "bounded_simplify",
     "IdentityCheck",
@@ -49,8 +57,6 @@ __all__ = [
 
 #: Default sampling interval for a symbol without a ``region`` entry.
 DEFAULT_RANGE = (-3.0, 3.0)
-_POSITIVE_RANGE = (0.05, 3.0)
-_NEGATIVE_RANGE = (-3.0, -0.05)
 
 
 # --------------------------------------------------------------------------- bounded execution
@@ -130,6 +136,10 @@ def _solve_once(equations, unknowns):
     yield "solve", sp.solve(equations, unknowns, dict=True)
 
 
+def _call_once(func, args):
+    yield "value", func(*args)
+
+
 def _worker(generator, args, conn):  # pragma: no cover - runs in the child process
     try:
         for item in generator(*args):
@@ -151,30 +161,46 @@ def _context():
     return multiprocessing.get_context("fork" if "fork" in methods else "spawn")
 
 
+def _run_inline(generator, args):
+    try:
+        return list(generator(*args)), True, None
+    except Exception as exc:  # noqa: BLE001 - same contract as the child
+        return [], False, f"{type(exc).__name__}: {exc}"
+
+
 def _run_bounded(generator, args, timeout: float):
     """Run ``generator(*args)`` in a child process for at most ``timeout`` seconds.
 
     Returns ``(items, finished, error)``: the ``(label, value)`` pairs the
     generator yielded before the deadline, whether it ran to the end, and an
     error message if it raised.
+
+    A child process is the one time bound that works everywhere: in any thread
+    (a ``SIGALRM`` timer only works in the main thread of a POSIX system), on
+    Windows (``spawn``), and it really stops the work (an abandoned thread would
+    keep computing). Where no child can be started - inside a daemonic worker
+    process, or under ``spawn`` when the work cannot be pickled - the work runs
+    inline, without the bound.
     """
     if multiprocessing.current_process().daemon:
-        # daemonic processes (e.g. multiprocessing.Pool workers) may not start
-        # children: run inline, without the time bound
-        try:
-            return list(generator(*args)), True, None
-        except Exception as exc:  # noqa: BLE001 - same contract as the child
-            return [], False, f"{type(exc).__name__}: {exc}"
+        # daemonic processes (e.g. multiprocessing.Pool workers) may not start children
+        return _run_inline(generator, args)
     ctx = _context()
     receiver, sender = ctx.Pipe(duplex=False)
     with warnings.catch_warnings():
         # Python >= 3.12 warns that fork() in a multi-threaded process (e.g. a
         # Jupyter kernel) may deadlock the child; the child here only computes
-        # with sympy and is killed at the deadline, so a deadlock would only
-        # turn into a timeout.
+        # and is killed at the deadline, so a deadlock would only turn into a
+        # timeout.
         warnings.filterwarnings("ignore", category=DeprecationWarning, message=".*fork.*")
         proc = ctx.Process(target=_worker, args=(generator, args, sender), daemon=True)
-        proc.start()
+        try:
+            proc.start()
+        except (pickle.PicklingError, AttributeError, TypeError):
+            # spawn pickles the work; e.g. a function defined in a notebook cannot be
+            receiver.close()
+            sender.close()
+            return _run_inline(generator, args)
     sender.close()
     items, finished, error = [], False, None
     deadline = time.monotonic() + timeout
@@ -202,6 +228,63 @@ def _run_bounded(generator, args, timeout: float):
             proc.kill()
         proc.join()
     return items, finished, error
+
+
+def call_bounded(func, args: Sequence = (), timeout: float = 5.0):
+    """Return ``func(*args)``, computed with a wall-clock time limit.
+
+    The call runs in a child process (``fork`` where available, else
+    ``spawn``) that is killed when ``timeout`` seconds have passed, so a
+    runaway computation (``sympy.simplify`` on an unlucky expression) stops
+    and frees the CPU. It works in any thread and on every platform. Inside a
+    daemonic worker process, or under ``spawn`` when ``func`` or ``args``
+    cannot be pickled, the call runs inline without the bound. The result must
+    be picklable (it is sent back from the child).
+
+    Parameters
+    ----------
+    func : callable
+        What to run.
+    args : sequence, optional
+        Its positional arguments.
+    timeout : float, optional
+        Time limit in seconds (> 0), including the process start (a few ms
+        with ``fork``, about a second with ``spawn``).
+
+    Returns
+    -------
+    object
+        ``func(*args)``.
+
+    Raises
+    ------
+    TimeoutError
+        When the time limit is reached; the message names the limit.
+    RuntimeError
+        If ``func`` raised; the message has the exception's type and text.
+    ValueError
+        If ``timeout`` is not a positive number.
+
+    Examples
+    --------
+    >>> import math
+    >>> call_bounded(math.factorial, (5,), timeout=10)
+    120
+    >>> import time
+    >>> call_bounded(time.sleep, (5,), timeout=0.2)
+    Traceback (most recent call last):
+    ...
+    TimeoutError: the computation did not finish within 0.2 s
+    """
+    timeout = positive(timeout, "timeout")
+    if not callable(func):
+        raise ValueError(f"func must be callable, got {type(func).__name__}")
+    items, finished, error = _run_bounded(_call_once, (func, tuple(args)), timeout)
+    if error is not None:
+        raise RuntimeError(f"the computation failed: {error}")
+    if not finished:
+        raise TimeoutError(f"the computation did not finish within {timeout:g} s")
+    return items[-1][1]
 
 
 def bounded_simplify(expr, timeout: float = 5.0):
@@ -298,21 +381,109 @@ def _dummify(exprs):
     return [e.subs(mapping) for e in exprs], back
 
 
-def _sample_range(sym, region):
-    if region is not None and sym in region:
-        low, high = region[sym]
-        low = finite_scalar(low, f"region[{sym}] low")
-        high = finite_scalar(high, f"region[{sym}] high")
-        if not low < high:
-            raise ValueError(
-                f"region[{sym}] must be (low, high) with low < high, got {region[sym]}"
-            )
-        return low, high
-    if sym.is_positive or sym.is_nonnegative:
-        return _POSITIVE_RANGE
-    if sym.is_negative or sym.is_nonpositive:
-        return _NEGATIVE_RANGE
-    return DEFAULT_RANGE
+_INTEGER_RANGES = {  # [low, high) for integer symbols, by sign assumption
+    "positive": (1, 6),
+    "negative": (-5, 0),
+    "nonnegative": (0, 6),
+    "nonpositive": (-5, 1),
+    "real": (-4, 5),
+}
+
+
+def _sign_kind(symbol) -> str:
+    for kind in ("positive", "negative", "nonnegative", "nonpositive"):
+        if getattr(symbol, f"is_{kind}"):
+            return kind
+    return "real"
+
+
+def sample_values(
+    symbol, n: int, *, seed: int, interval=DEFAULT_RANGE, margin: float = 0.05
+) -> np.ndarray:
+    """Return ``n`` random test values of ``symbol``, deterministic and assumption-aware.
+
+    The one random-point sampler of the package: :func:`check_identity` and the
+    exercise checks (:mod:`nlctrl_helpers.grading`) both draw their points here,
+    each with its own explicit settings. The values depend only on ``seed``,
+    the symbol's name and its sign/integer assumptions (not on which other
+    symbols are drawn), so two expressions in the same symbols are always
+    evaluated at the same points. Agreement at such points is numeric
+    evidence, never a proof.
+
+    Parameters
+    ----------
+    symbol : sympy.Symbol
+        The symbol. A positive symbol is drawn in ``(max(low, margin), high)``,
+        a negative one in ``(low, min(high, -margin))``, a nonnegative
+        (nonpositive) one with the interval clipped at 0; an integer symbol
+        gets integers (``1..5`` if positive, ``-5..-1`` if negative, ``0..5``,
+        ``-5..0``, else ``-4..4``).
+    n : int
+        Number of values (>= 1).
+    seed : int
+        Seed (>= 0).
+    interval : (float, float), optional
+        ``(low, high)`` with ``low < high`` for real symbols.
+    margin : float, optional
+        Smallest magnitude (>= 0) of a value of a positive or negative symbol,
+        to keep away from singularities at 0.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape ``(n,)``: floats, or integers for an integer symbol.
+
+    Raises
+    ------
+    ValueError
+        If ``interval`` is empty (also after clipping to the symbol's sign), or
+        ``n``, ``seed`` or ``margin`` is invalid.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> k = sp.Symbol("k", positive=True)
+    >>> v = sample_values(k, 5, seed=1)
+    >>> bool(v.min() > 0.05), bool(v.max() < 3), v.shape
+    (True, True, (5,))
+    >>> bool(np.array_equal(v, sample_values(k, 5, seed=1)))
+    True
+    """
+    n = int(finite_scalar(n, "n", low=1))
+    seed = int(finite_scalar(seed, "seed", low=0))
+    margin = finite_scalar(margin, "margin", low=0.0)
+    kind = _sign_kind(symbol)
+    integer = bool(symbol.is_integer)
+    tag = f"{symbol.name}:{kind}:{integer}".encode()
+    rng = np.random.default_rng([seed, zlib.crc32(tag)])
+    if integer:
+        low, high = _INTEGER_RANGES[kind]
+        return rng.integers(low, high, size=n)
+    low, high = (finite_scalar(v, "interval") for v in interval)
+    if kind == "positive":
+        low = max(low, margin)
+    elif kind == "negative":
+        high = min(high, -margin)
+    elif kind == "nonnegative":
+        low = max(low, 0.0)
+    elif kind == "nonpositive":
+        high = min(high, 0.0)
+    if not low < high:
+        raise ValueError(
+            f"interval {tuple(interval)} leaves no values for the {kind} symbol {symbol}"
+        )
+    return rng.uniform(low, high, size=n)
+
+
+def _region_interval(sym, region):
+    if region is None or sym not in region:
+        return DEFAULT_RANGE
+    low, high = region[sym]
+    low = finite_scalar(low, f"region[{sym}] low")
+    high = finite_scalar(high, f"region[{sym}] high")
+    if not low < high:
+        raise ValueError(f"region[{sym}] must be (low, high) with low < high, got {region[sym]}")
+    return low, high
 
 
 def lambdify_batch(symbols, exprs, *, complex_inputs: bool = False):
@@ -461,11 +632,14 @@ def check_identity(
     rtol: float = 1e-9,
     atol: float = 1e-12,
     seed: int = 0,
+    expand_first: bool = False,
 ) -> IdentityCheck:
     """Check ``expr == expected`` symbolically (time-bounded) and at random points.
 
-    The difference is simplified with :func:`bounded_simplify`. Independently,
-    both sides are evaluated at ``n_samples`` random points (fixed ``seed``);
+    The difference is simplified with :func:`bounded_simplify` (with
+    ``expand_first``, a difference that ``sympy.expand`` reduces to 0 in this
+    process needs no child process). Independently, both sides are evaluated
+    at ``n_samples`` random points drawn by :func:`sample_values` (fixed ``seed``);
     points where either side is not finite (singularities, square roots of
     negative numbers) are skipped and counted. A point counts as a mismatch
     when ``|lhs - rhs| > atol + rtol * max(|lhs|, |rhs|)`` and the mismatch is
@@ -491,6 +665,11 @@ def check_identity(
         Tolerances of the numeric comparison.
     seed : int, optional
         Seed of the random points (deterministic by default).
+    expand_first : bool, optional
+        Expand the difference in this process first, and take a 0 as the
+        proof. Fast (milliseconds instead of tens) for the small polynomial
+        identities of a design, but not time-bounded: only for expressions
+        known to be small.
 
     Returns
     -------
@@ -522,8 +701,9 @@ def check_identity(
 
     # ---- symbolic part
     simplified, timed_out, proof = None, False, False
-    if _is_zero(diff):
-        simplified, proof = diff, True
+    expanded = _apply(sp.expand, diff) if expand_first else diff
+    if _is_zero(expanded):
+        simplified, proof = expanded, True
     else:
         try:
             simplified = bounded_simplify(diff, timeout)
@@ -548,11 +728,12 @@ def check_identity(
             raise ValueError(
                 f"symbols must list every free symbol; missing {sorted(map(str, missing))}"
             )
-    rng = np.random.default_rng(seed)
-    ranges = [_sample_range(back.get(s, s), region) for s in syms]
-    lows = np.array([r[0] for r in ranges])
-    highs = np.array([r[1] for r in ranges])
-    points = lows + (highs - lows) * rng.random((n_samples if syms else 1, len(syms)))
+    m = n_samples if syms else 1
+    points = np.empty((m, len(syms)))
+    for j, s in enumerate(syms):
+        original = back.get(s, s)
+        interval = _region_interval(original, region)
+        points[:, j] = sample_values(s, m, seed=seed, interval=interval, margin=0.05)
     values = lambdify_batch(syms, left + right, complex_inputs=True)(points)
     lv, rv = values[:, : len(left)], values[:, len(left) :]
     finite = np.all(np.isfinite(lv), axis=1) & np.all(np.isfinite(rv), axis=1)

@@ -6,20 +6,20 @@ matrix is its own single "point". All values are complex ``numpy`` arrays of
 shape ``(points, *entry_shape)``; NaN marks a point where an expression is not
 defined (a singularity), and such points are skipped.
 
-This module also holds the time bound used around anything sympy does with a
-student's answer, because ``sympy`` can take arbitrarily long on some inputs.
-Nothing here ever formats an expected value into a message.
+The test points come from :func:`nlctrl_helpers.core.symbolic.sample_values`
+(the package's one sampler) with this module's settings; the time bound around
+a check is :func:`nlctrl_helpers.core.symbolic.call_bounded`. Nothing here ever
+formats an expected value into a message.
 """
 
 from __future__ import annotations
 
-import signal
-import threading
-import zlib
 from functools import lru_cache
 
 import numpy as np
 import sympy
+
+from nlctrl_helpers.core.symbolic import sample_values as _core_sample_values
 
 N_POINTS = 10
 """Number of random test points at which expressions are compared."""
@@ -31,6 +31,8 @@ DIGITS = 30
 """Working precision (decimal digits) of the evaluations."""
 
 _SEED = 20_240_917
+_MARGIN = 0.2
+"""Smallest magnitude of a test value of a positive or negative symbol."""
 
 AGREE, DIFFER, UNDECIDED = 1, 0, -1
 
@@ -46,39 +48,10 @@ def sample_values(symbol: sympy.Symbol) -> tuple:
     the expected answer and a student's answer are always evaluated at the same
     points, whatever symbols the student used.
     """
-    kind = _sign_kind(symbol)
-    integer = bool(symbol.is_integer)
-    tag = f"{symbol.name}:{kind}:{integer}".encode()
-    rng = np.random.default_rng([_SEED, zlib.crc32(tag)])
-    if integer:
-        low, high = {
-            "positive": (1, 6),
-            "negative": (-5, 0),
-            "nonnegative": (0, 6),
-            "nonpositive": (-5, 1),
-            "real": (-4, 5),
-        }[kind]
-        return tuple(sympy.Integer(int(v)) for v in rng.integers(low, high, size=N_POINTS))
-    low, high = {
-        "positive": (0.2, 3.0),
-        "negative": (-3.0, -0.2),
-        "nonnegative": (0.0, 3.0),
-        "nonpositive": (-3.0, 0.0),
-        "real": (-3.0, 3.0),
-    }[kind]
-    return tuple(sympy.Float(float(v), DIGITS) for v in rng.uniform(low, high, size=N_POINTS))
-
-
-def _sign_kind(symbol) -> str:
-    if symbol.is_positive:
-        return "positive"
-    if symbol.is_negative:
-        return "negative"
-    if symbol.is_nonnegative:
-        return "nonnegative"
-    if symbol.is_nonpositive:
-        return "nonpositive"
-    return "real"
+    values = _core_sample_values(symbol, N_POINTS, seed=_SEED, margin=_MARGIN)
+    if symbol.is_integer:
+        return tuple(sympy.Integer(int(v)) for v in values)
+    return tuple(sympy.Float(float(v), DIGITS) for v in values)
 
 
 def expression_values(expr: sympy.Expr) -> np.ndarray:
@@ -218,81 +191,11 @@ def symbolic_zero(difference: sympy.Expr) -> bool | None:
     """Return ``True`` if cheap simplifications reduce ``difference`` to 0, else ``None``.
 
     Used only when the numeric test points cannot decide (too many singular
-    points); callers run it under :func:`run_bounded` since sympy can be slow.
+    points); the check around it runs under
+    :func:`~nlctrl_helpers.core.symbolic.call_bounded` since sympy can be slow.
     """
     for simplify in (sympy.expand, sympy.cancel, sympy.trigsimp, sympy.simplify):
         difference = simplify(difference)
         if difference == 0:
             return True
     return None
-
-
-# --------------------------------------------------------------------------- time bound
-
-
-class CheckTimeout(BaseException):
-    """Raised inside a time-bounded evaluation when its time is up.
-
-    It derives from ``BaseException`` so that ``except Exception`` blocks in the
-    evaluated code (sympy has some) cannot swallow it.
-    """
-
-
-def run_bounded(func, timeout: float):
-    """Return ``func()``, or raise :class:`CheckTimeout` after about ``timeout`` seconds.
-
-    In the main thread of a POSIX system (a Jupyter kernel, pytest) an interval
-    timer interrupts ``func`` itself. Elsewhere (Windows, other threads, or when
-    a ``SIGALRM`` timer is already in use) ``func`` runs in a daemon thread that
-    is abandoned when the time is up.
-    """
-    if _alarm_available():
-        return _run_with_alarm(func, timeout)
-    return run_in_thread(func, timeout)
-
-
-def _alarm_available() -> bool:
-    return (
-        hasattr(signal, "setitimer")
-        and threading.current_thread() is threading.main_thread()
-        and signal.getsignal(signal.SIGALRM) in (signal.SIG_DFL, signal.SIG_IGN)
-        and signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)
-    )
-
-
-def _run_with_alarm(func, timeout: float):
-    state = {"active": True}
-
-    def on_alarm(signum, frame):
-        if state["active"]:
-            raise CheckTimeout
-
-    previous = signal.signal(signal.SIGALRM, on_alarm)
-    try:
-        # keep firing every 50 ms in case some code swallows the first interrupt
-        signal.setitimer(signal.ITIMER_REAL, timeout, 0.05)
-        return func()
-    finally:
-        state["active"] = False
-        signal.setitimer(signal.ITIMER_REAL, 0.0)
-        signal.signal(signal.SIGALRM, previous)
-
-
-def run_in_thread(func, timeout: float):
-    """Run ``func`` in a daemon thread; raise :class:`CheckTimeout` if it is not done in time."""
-    box = {}
-
-    def target():
-        try:
-            box["value"] = func()
-        except BaseException as exc:  # handed to the calling thread below
-            box["error"] = exc
-
-    worker = threading.Thread(target=target, name="nlctrl-check", daemon=True)
-    worker.start()
-    worker.join(timeout)
-    if worker.is_alive():
-        raise CheckTimeout
-    if "error" in box:
-        raise box["error"]
-    return box["value"]

@@ -53,6 +53,7 @@ import sympy
 from sympy.core.function import AppliedUndef
 
 from nlctrl_helpers.core._validate import finite_scalar, positive
+from nlctrl_helpers.core.symbolic import call_bounded
 from nlctrl_helpers.grading._check_answers import (
     Reject,
     as_entries,
@@ -68,13 +69,11 @@ from nlctrl_helpers.grading._check_values import (
     AGREE,
     MIN_POINTS,
     UNDECIDED,
-    CheckTimeout,
     agrees,
     entry_codes,
     expression_values,
     grid_values,
     pattern_hint,
-    run_bounded,
     symbolic_zero,
     verdict,
 )
@@ -188,26 +187,39 @@ def _not_answered(answer, name: str) -> CheckResult:
     )
 
 
-def _run_check(judge: Callable, answer, name: str, timeout: float | None) -> CheckResult:
-    """Run ``judge(answer)`` and turn every way it can fail into a :class:`CheckResult`."""
-    if is_placeholder(answer):
-        return _not_answered(answer, name)
+def _judged(judge: Callable, answer, name: str) -> CheckResult:
+    """Return ``judge(answer)``, with every way it can fail turned into a :class:`CheckResult`."""
     try:
-        if timeout is None:
-            return judge(answer)
-        return run_bounded(lambda: judge(answer), timeout)
+        return judge(answer)
     except Reject as reject:
         return CheckResult(False, reject.message, reject.hint, answered=reject.answered)
-    except CheckTimeout:
+    except Exception as exc:  # safety net: never show a traceback, it could hold the answer
+        return CheckResult(
+            False,
+            f"{sentence(name)} could not be checked ({type(exc).__name__}).",
+            "Make sure your answer has the form the exercise asks for, then check again.",
+        )
+
+
+def _run_check(judge: Callable, answer, name: str, timeout: float | None) -> CheckResult:
+    """Judge ``answer`` (time-bounded by :func:`call_bounded` unless ``timeout`` is None)."""
+    if is_placeholder(answer):
+        return _not_answered(answer, name)
+    if timeout is None:
+        return _judged(judge, answer, name)
+    try:
+        return call_bounded(_judged, (judge, answer, name), timeout)
+    except TimeoutError:
         return CheckResult(
             False,
             f"Checking {name} took longer than {timeout:g} s, so it could not be decided.",
             "Simplify your answer (e.g. with sympy.simplify) and check again.",
         )
-    except Exception as exc:  # safety net: never show a traceback, it could hold the answer
+    except RuntimeError as exc:  # the check itself broke; the text may hold the answer
+        kind = str(exc).removeprefix("the computation failed: ").split(":")[0]
         return CheckResult(
             False,
-            f"{sentence(name)} could not be checked ({type(exc).__name__}).",
+            f"{sentence(name)} could not be checked ({kind}).",
             "Make sure your answer has the form the exercise asks for, then check again.",
         )
 

@@ -1,5 +1,8 @@
 """Tests for nlctrl_helpers.core.symbolic: bounded simplification, identities, coordinates."""
 
+import threading
+import time
+
 import numpy as np
 import pytest
 import sympy as sp
@@ -9,8 +12,10 @@ from nlctrl_helpers.core.symbolic import (
     IdentityCheck,
     SimplifyTimeout,
     bounded_simplify,
+    call_bounded,
     change_of_variables,
     check_identity,
+    sample_values,
 )
 
 x, y, z, t = sp.symbols("x y z t")
@@ -243,3 +248,82 @@ def test_identity_of_constants_needs_no_symbols():
     assert check_identity(sp.S.Zero, 0).holds
     assert not check_identity(sp.Integer(2), 3).holds
     assert check_identity(sp.sin(sp.pi / 6), sp.Rational(1, 2)).holds
+
+
+# --------------------------------------------------------------------------- call_bounded
+def _slow_simplify(expr):
+    time.sleep(60)
+    return sp.simplify(expr)
+
+
+def _raises(text):
+    raise ArithmeticError(text)
+
+
+def test_call_bounded_returns_the_value():
+    assert call_bounded(sp.expand, ((x + 1) ** 2,), timeout=30) == x**2 + 2 * x + 1
+
+
+def test_call_bounded_stops_a_slow_simplify_with_a_clear_message():
+    with pytest.raises(TimeoutError, match=r"^the computation did not finish within 0.3 s$"):
+        call_bounded(_slow_simplify, (sp.sin(x) ** 2 + sp.cos(x) ** 2,), timeout=0.3)
+
+
+def test_call_bounded_reports_the_error_of_the_call():
+    with pytest.raises(RuntimeError, match="failed: ArithmeticError: no way"):
+        call_bounded(_raises, ("no way",), timeout=30)
+
+
+def test_call_bounded_works_outside_the_main_thread():
+    caught = []
+
+    def run():
+        try:
+            call_bounded(_slow_simplify, (x,), timeout=0.3)
+        except TimeoutError as exc:
+            caught.append(str(exc))
+
+    worker = threading.Thread(target=run)
+    worker.start()
+    worker.join(60)
+    assert caught == ["the computation did not finish within 0.3 s"]
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "fragment"), [({"timeout": 0}, "timeout"), ({"func": 3}, "func")]
+)
+def test_call_bounded_rejects_bad_arguments(kwargs, fragment):
+    args = {"func": sp.expand, "args": (x,), "timeout": 1.0} | kwargs
+    with pytest.raises(ValueError, match=fragment):
+        call_bounded(**args)
+
+
+# --------------------------------------------------------------------------- sample_values
+def test_sample_values_respect_assumptions_and_interval():
+    k = sp.Symbol("k", positive=True)
+    n = sp.Symbol("n", integer=True, negative=True)
+    assert np.all(sample_values(k, 50, seed=0, margin=0.2) >= 0.2)
+    assert np.all(sample_values(k, 50, seed=0, interval=(1.0, 2.0)) >= 1.0)
+    ints = sample_values(n, 50, seed=0)
+    assert np.all(ints < 0) and np.array_equal(ints, np.round(ints))
+    v = sample_values(x, 50, seed=0, interval=(-1.0, 1.0))
+    assert np.all(np.abs(v) <= 1.0)
+
+
+def test_sample_values_depend_on_seed_and_name_only():
+    a = sample_values(x, 8, seed=3)
+    assert np.array_equal(a, sample_values(sp.Symbol("x", real=True), 8, seed=3))
+    assert not np.array_equal(a, sample_values(x, 8, seed=4))
+    assert not np.array_equal(a, sample_values(y, 8, seed=3))
+
+
+def test_sample_values_rejects_an_empty_interval():
+    with pytest.raises(ValueError, match="leaves no values for the positive symbol k"):
+        sample_values(sp.Symbol("k", positive=True), 3, seed=0, interval=(-2.0, -1.0))
+
+
+def test_check_identity_expand_first_is_a_proof_with_a_real_spot_check():
+    res = check_identity((x + y) ** 2, x**2 + 2 * x * y + y**2, expand_first=True)
+    assert res.holds and res.method == "symbolic" and res.n_points == 200
+    wrong = check_identity((x + y) ** 2, x**2 + y**2, expand_first=True)
+    assert not wrong.holds and wrong.method == "numeric" and wrong.counterexample

@@ -308,9 +308,26 @@ class TestExpressionDecision:
             "Checking your answer took longer than 0.2 s, so it could not be decided."
         )
 
-    def test_alarm_is_cleaned_up_after_a_check(self):
+    def test_slow_symbolic_fallback_is_stopped(self, monkeypatch):
+        f = sp.Function("f")
+        check = make_expression_check(f(x) * (x + 1), timeout=0.3)
+
+        def slow_simplify(difference):
+            time.sleep(60)
+            return True
+
+        # undefined functions cannot be evaluated: the (now slow) symbolic path decides
+        monkeypatch.setattr(checks, "symbolic_zero", slow_simplify)
+        result = check(f(x) * x + f(x))
+        assert not result.passed and result.answered
+        assert result.message == (
+            "Checking your answer took longer than 0.3 s, so it could not be decided."
+        )
+        assert result.hint == "Simplify your answer (e.g. with sympy.simplify) and check again."
+
+    def test_check_leaves_no_signal_handler_or_timer(self):
         before = signal.getsignal(signal.SIGALRM)
-        check_expression(x**2, x**2)
+        assert check_expression(x**2, x**2).passed
         assert signal.getsignal(signal.SIGALRM) is before
         assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)
 
