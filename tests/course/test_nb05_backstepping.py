@@ -1,3 +1,5 @@
+import dataclasses
+
 import numpy as np
 import pytest
 import sympy as sp
@@ -52,7 +54,10 @@ def test_toy_vdot_before_the_law_is_the_notes_rearrangement():
 
 def test_toy_verify_all_steps_hold():
     checks = toy_design().verify()
-    assert set(checks) >= {"virtual_loop", "V1dot", "xi_dot", "z_dot", "Vdot", "law", "inverse"}
+    assert set(checks) == {
+        *("virtual_loop", "V1dot", "xi_dot", "z_dot", "Vdot", "law"),
+        *("chain_z_dynamics", "chain_Vdot", "chain_inverse"),
+    }
     assert all(checks.values()), {k: str(v) for k, v in checks.items() if not v}
 
 
@@ -344,3 +349,45 @@ def test_saturate_is_the_clipped_law():
         assert fast(xi, eta, 5.0, 5.0, level) == clipped(xi, eta, 5.0, 5.0, level)
     assert saturate(5, 3) == 3 and saturate(-5, 3) == -3
     assert saturate(sp.Rational(1, 2), 3) == sp.Rational(1, 2)
+
+
+# --------------------------------------------------------------------------- no fake proofs
+def _not_proved(check):
+    return not check.holds and check.method == "numeric" and check.counterexample
+
+
+def test_each_verify_step_compares_independent_expressions():
+    d = toy_design()
+    flipped_law = d.law + 2 * d.k2 * d.z_expr  # the -k2 z term with the wrong sign
+    wrong_phi = d.phi + 2 * d.k1 * d.xi  # the -k1 xi term with the wrong sign
+    wrong = {
+        "virtual_loop": dataclasses.replace(d, phi=wrong_phi),
+        "V1dot": dataclasses.replace(d, phi=wrong_phi),
+        "xi_dot": dataclasses.replace(d, xi_dot_z=d.z + d.k1 * d.xi),
+        "z_dot": dataclasses.replace(d, z_dot_z=d.nu + d.z_dot_z),
+        "Vdot": dataclasses.replace(d, law=flipped_law),
+        "law": dataclasses.replace(d, law=flipped_law),
+    }
+    for step, design in wrong.items():
+        assert _not_proved(design.verify()[step]), step
+    # a wrong design fails only the steps that use what was changed
+    assert design.verify()["V1dot"].holds and design.verify()["V1dot"].method == "symbolic"
+
+
+def test_each_chain_verify_step_fails_for_a_wrong_design():
+    c = toy_design().chain
+    z2 = c.z_symbols[1]
+    flipped = c.law + 2 * c.gains[1] * c.z[1]
+    assert _not_proved(dataclasses.replace(c, law=flipped).verify()["z_dynamics"])
+    assert _not_proved(dataclasses.replace(c, law=flipped).verify()["Vdot"])
+    assert _not_proved(
+        dataclasses.replace(c, Vdot=c.Vdot + 2 * c.gains[1] * z2**2).verify()["Vdot"]
+    )
+    wrong_z = (c.z[0], c.states[1] + c.alphas[0])
+    assert _not_proved(dataclasses.replace(c, z=wrong_z).verify()["inverse"])
+
+
+def test_a_proved_step_reports_a_real_spot_check():
+    check = toy_design().verify()["Vdot"]
+    assert check.method == "symbolic" and check.n_points > 0
+    assert "numeric spot check agrees" in check.message

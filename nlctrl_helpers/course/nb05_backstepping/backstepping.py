@@ -130,22 +130,16 @@ def saturate(expr, limit):
 
 
 def _check_identity(a, b, symbols, timeout: float):
-    """:func:`~nlctrl_helpers.core.symbolic.check_identity` of ``a == b``, exact shortcut first.
+    """:func:`~nlctrl_helpers.core.symbolic.check_identity` of ``a == b``, expanded first.
 
-    The design's identities hold by construction, and expanding ``a - b`` to 0
-    proves them exactly; that costs a few milliseconds, where the full check
-    (a simplification in a child process plus random points) costs tens. Only a
-    difference that does not expand to 0 gets the full check.
+    The two sides are always obtained independently (one computed from the
+    design, one the claimed form), so a wrong design fails. The identities are
+    small polynomials: expanding ``a - b`` in this process proves them in
+    milliseconds, and the numeric spot check still compares ``a`` with ``b``.
     """
     from nlctrl_helpers.core.symbolic import check_identity
 
-    if isinstance(a, sp.MatrixBase) or isinstance(b, sp.MatrixBase):
-        diff = (sp.Matrix(a) - sp.Matrix(b)).applyfunc(sp.expand)
-        if diff.is_zero_matrix:
-            return check_identity(diff, diff, symbols, timeout=timeout)
-    elif sp.expand(sp.sympify(a) - sp.sympify(b)) == 0:
-        return check_identity(sp.S.Zero, sp.S.Zero, symbols, timeout=timeout)
-    return check_identity(a, b, symbols, timeout=timeout)
+    return check_identity(a, b, symbols, timeout=timeout, expand_first=True)
 
 
 # --------------------------------------------------------------------------- chains
@@ -331,11 +325,12 @@ class ChainDesign:
         )
 
     def verify(self, timeout: float = 5.0) -> dict:
-        """Check the design: each identity is proved by expanding the difference to 0.
+        """Check the design: each claimed form against one computed from the law.
 
-        An identity that does not expand to 0 gets the full
-        :func:`~nlctrl_helpers.core.symbolic.check_identity` (a time-bounded
-        simplification and random points).
+        Each identity compares two independently obtained expressions with
+        :func:`~nlctrl_helpers.core.symbolic.check_identity` (expanding the
+        difference to 0 is the proof; otherwise a time-bounded simplification,
+        and random points, whose agreement is evidence only).
 
         Returns
         -------
@@ -726,11 +721,13 @@ class BacksteppingDesign:
         Returns
         -------
         dict of str to IdentityCheck
-            ``"virtual_loop"`` (``xi' = -k1 xi`` when ``eta = phi``), ``"V1dot"``,
-            ``"xi_dot"`` and ``"z_dot"`` (the transformed dynamics agree with the
-            chain rule applied to ``z = eta - phi``), ``"Vdot"`` (the law gives
-            ``-k1 xi**2 - k2 z**2``), ``"law"`` (the law in ``(xi, eta)`` is the
-            law in ``(xi, z)``) and the chain's checks.
+            ``"virtual_loop"`` (``xi' = -k1 xi`` when ``eta = phi``), ``"V1dot"``
+            (``xi (f + phi) = -k1 xi**2``), ``"xi_dot"`` and ``"z_dot"`` (the
+            transformed dynamics agree with the chain rule applied to
+            ``z = eta - phi``), ``"Vdot"`` (``dV/dt`` along the plant with the law
+            ``nu(xi, eta)`` is ``-k1 xi**2 - k2 z**2``), ``"law"`` (the law in
+            ``(xi, eta)`` is the law in ``(xi, z)``), and the chain's checks as
+            ``"chain_z_dynamics"``, ``"chain_Vdot"`` and ``"chain_inverse"``.
 
         Examples
         --------
@@ -742,19 +739,25 @@ class BacksteppingDesign:
         xi_dot = self.f + eta
         zdot_chain_rule = sp.diff(self.z_expr, eta) * nu + sp.diff(self.z_expr, xi) * xi_dot
         syms = (xi, eta, z, nu) + self.chain.gain_symbols + self.chain.model_symbols
+        # computed here from the design's phi and law, never taken from its stored results
+        v1dot = xi * (self.f + self.phi)
+        V_x = self.V.xreplace(to_x)
+        vdot_law = sp.diff(V_x, xi) * xi_dot + sp.diff(V_x, eta) * self.law
 
         def same(a, b):
             return _check_identity(a, b, syms, timeout)
 
         checks = {
             "virtual_loop": same(xi_dot.subs(eta, self.phi), -k1 * xi),
-            "V1dot": same(self.V1dot, -k1 * xi**2),
+            "V1dot": same(v1dot, -k1 * xi**2),
             "xi_dot": same(self.xi_dot_z.xreplace(to_x), xi_dot),
             "z_dot": same(self.z_dot_z.xreplace(to_x), zdot_chain_rule),
-            "Vdot": same(self.Vdot, -k1 * xi**2 - k2 * z**2),
+            "Vdot": same(vdot_law, (-k1 * xi**2 - k2 * z**2).xreplace(to_x)),
             "law": same(self.law_z.xreplace(to_x), self.law),
         }
-        checks.update(self.chain.verify(timeout=timeout))
+        # prefixed: the chain's own "Vdot" must not replace the two-state "Vdot" above
+        chain = self.chain.verify(timeout=timeout)
+        checks.update({f"chain_{name}": check for name, check in chain.items()})
         return checks
 
     def exact_response(self, x0, t, values: Mapping | None = None) -> np.ndarray:
