@@ -1,6 +1,6 @@
 # nlctrl: two commands do everything, each sets itself up first.
 #   make lab   - open JupyterLab on the course notebooks
-#   make test  - lint, unit tests, and every notebook executed under nbval
+#   make test  - lint, unit tests, and every notebook executed in a real kernel
 # Pick another interpreter with e.g. `make test PYTHON=python3.12`.
 # Both install the locked versions of requirements.txt (hashed, made by `make lock`), so
 # every student and CI get the same packages all semester.
@@ -14,20 +14,22 @@ REQS   ?= requirements.txt
 CHROMIUM ?= /usr/bin/chromium
 NB     ?= notebooks
 PORT   ?= 8888
-# Notebook runs: two workers, one notebook per worker at a time.
-NBVAL_ARGS ?= -n 2 --dist loadfile
+# Notebook runs (tests/notebooks: Run All in a real kernel, then questions to that kernel):
+# two workers, one notebook module per worker at a time.
+NB_ARGS ?= -n 2 --dist loadfile
 # JupyterLab refuses to run as root (containers, CI) unless told it may
 ROOT_FLAG := $(shell [ "$$(id -u)" = 0 ] && echo --allow-root)
 
-.PHONY: lab test lint unit notebooks test-notebook test-browser browser-latency my-copy html venv \
+.PHONY: lab test lint unit notebooks test-notebook test-browser test-site browser-latency my-copy html venv \
         lock test-latest test-oldest clean help
 
 help:
 	@echo "make lab    open JupyterLab on notebooks/ (sets up .venv first)"
-	@echo "make test   ruff, unit tests, every notebook under nbval"
+	@echo "make test   ruff, unit tests, every notebook (Run All in a kernel, then its tests)"
 	@echo "make test-notebook NB=notebooks/05_backstepping.ipynb   one notebook"
 	@echo "make my-copy  copy the notebooks into my-work/ (never overwritten by updates)"
-	@echo "make html     execute the notebooks and render the static HTML book in build/html/"
+	@echo "make html     execute the notebooks and build the book (Sphinx) in build/html/"
+	@echo "make test-site    the book in headless Chromium (offline): maths, links, search"
 	@echo "make test-browser   every notebook in JupyterLab in headless Chromium (needs chromium)"
 	@echo "make lock     re-resolve requirements.txt (the hashed lock) from pyproject.toml"
 	@echo "make test-latest  the whole suite in .venv-latest with the newest releases allowed"
@@ -68,21 +70,33 @@ test-browser: $(STAMP)
 browser-latency: $(STAMP)
 	NLCTRL_CHROMIUM="$(CHROMIUM)" "$(BIN)/python" benchmarks/browser_latency.py
 
+# The book: launch buttons point at REPO_URL (a GitHub repository), BRANCH, and HUB_URL
+# (the class's JupyterHub, for nbgitpuller links; none when empty).
+REPO_URL ?=
+BRANCH   ?= main
+HUB_URL  ?=
 html: $(STAMP)
-	"$(BIN)/python" -m nlctrl_helpers html --course notebooks --out build/html
+	"$(BIN)/python" -m nlctrl_helpers html --course notebooks --out build/html \
+	  --repo-url "$(REPO_URL)" --branch "$(BRANCH)" --hub-url "$(HUB_URL)"
+
+# The book in headless Chromium, offline: pages, maths, images, links, search, launch links.
+test-site: $(STAMP)
+	@[ -x "$(CHROMIUM)" ] || { echo "Chromium not found at $(CHROMIUM) (Debian: apt-get install chromium; or set CHROMIUM=...)"; exit 1; }
+	@[ -f build/html/index.html ] || $(MAKE) --no-print-directory html
+	NLCTRL_CHROMIUM="$(CHROMIUM)" "$(BIN)/pytest" -q -p no:cacheprovider tests_site
 
 lint: $(STAMP)
 	"$(BIN)/ruff" check .
 	"$(BIN)/ruff" format --check .
 
 unit: $(STAMP)
-	"$(BIN)/pytest" -q -n 2 tests --doctest-modules nlctrl_helpers
+	"$(BIN)/pytest" -q -n 2 tests --ignore=tests/notebooks --doctest-modules nlctrl_helpers
 
 notebooks: $(STAMP)
-	"$(BIN)/pytest" -q --nbval-lax --nbval-current-env $(NBVAL_ARGS) notebooks
+	"$(BIN)/pytest" -q $(NB_ARGS) tests/notebooks
 
 test-notebook: $(STAMP)
-	"$(BIN)/pytest" -q --nbval-lax --nbval-current-env $(NB)
+	"$(BIN)/pytest" -q tests/notebooks -k "$(basename $(notdir $(NB)))"
 
 test: lint unit notebooks
 
@@ -91,7 +105,7 @@ test: lint unit notebooks
 UV_VERSION ?= 0.13.15
 TOOLS  := .venv-tools
 UV     := $(TOOLS)/bin/uv
-EXTRAS := --extra test --extra browser
+EXTRAS := --extra test --extra browser --extra docs
 # the oldest Python the course supports: python3.10 on PATH, or pyenv's, else $(PYTHON)
 OLDEST_PYTHON ?= $(or $(shell for p in python3.10 $$HOME/.pyenv/versions/3.10*/bin/python3.10; do \
   "$$p" -c "" >/dev/null 2>&1 && { echo "$$p"; break; }; done),$(PYTHON))

@@ -37,9 +37,12 @@ def main(argv=None) -> int:
     cp = sub.add_parser("my-copy", help="copy the notebooks into your own work folder")
     cp.add_argument("--course", default="notebooks", help="course notebooks folder")
     cp.add_argument("--dest", default="my-work", help="your work folder (never overwritten)")
-    web = sub.add_parser("html", help="render the executed notebooks as static HTML")
+    web = sub.add_parser("html", help="build the book: executed notebooks, rendered by Sphinx")
     web.add_argument("--course", default="notebooks", help="course notebooks folder")
     web.add_argument("--out", default="build/html", help="output folder")
+    web.add_argument("--repo-url", default="", help="https://github.com/<owner>/<repo>")
+    web.add_argument("--branch", default="main", help="branch the launch links open")
+    web.add_argument("--hub-url", default="", help="the class's JupyterHub (nbgitpuller link)")
     sub.add_parser("errata", help="print the errata page (Markdown)")
     args = parser.parse_args(argv)
     if args.command == "my-copy":
@@ -51,9 +54,14 @@ def main(argv=None) -> int:
 
         sys.stdout.write(errata_markdown())
         return 0
-    from nlctrl_helpers.tools.publish import build_site, check_site
+    from nlctrl_helpers.tools.publish import PLACEHOLDER_REPO, build_site, check_site
 
-    built = build_site(args.course, args.out)
+    repo_url = args.repo_url or PLACEHOLDER_REPO
+    if not args.repo_url:
+        print(f"note: launch buttons point at {repo_url}; set REPO_URL=... (make html) to fix them")
+    built = build_site(
+        args.course, args.out, repo_url=repo_url, branch=args.branch, hub_url=args.hub_url
+    )
     for stem, seconds in built.seconds.items():
         print(f"executed {stem:32s} {seconds:6.1f} s")
     checked = check_site(args.course, args.out)

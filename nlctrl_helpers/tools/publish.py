@@ -1,10 +1,16 @@
-"""Render the course as a static HTML book that reads without a kernel.
+"""Publish the course as a book: executed notebooks rendered by Sphinx (Jupyter Book's engine).
 
-``python -m nlctrl_helpers html`` (or ``make html``) executes every notebook on a
-temporary copy (the repository is never written to), turns each live panel into
-the picture of its initial plot, and writes one HTML page per notebook, an index
-page in the notes' order and the errata page, under ``build/html/``.
+``python -m nlctrl_helpers html`` (or ``make html``) executes every notebook on a temporary
+copy (the repository is never written to), turns each live panel into the picture of its
+initial plot with a note, tags the cells so the page reads like a book (set-up and
+verification cells collapsed), and builds a Sphinx site with myst-nb and the
+sphinx-book-theme under ``build/html/``: navigation in the notes' order, a contents sidebar
+per page, full-text search, maths typeset by a bundled copy of MathJax (no network needed),
+and launch buttons (JupyterHub via nbgitpuller, Binder, Colab) on every notebook page.
 :func:`check_site` then verifies that every page exists and shows no error.
+
+What this module adds to Sphinx is only what no book tool does: running the course's own
+checks on the executed notebooks, the panel pictures, the cell tags, and the errata page.
 
 Examples
 --------
@@ -14,13 +20,14 @@ Examples
 
 from __future__ import annotations
 
-import html
 import json
 import pathlib
 import re
 import shutil
+import subprocess
 import tempfile
 from dataclasses import dataclass, field
+from urllib.parse import urlencode
 
 __all__ = [
     "NOTES_ORDER",
@@ -29,6 +36,8 @@ __all__ = [
     "build_site",
     "check_site",
     "errata_markdown",
+    "launch_links",
+    "tag_for_book",
 ]
 
 #: notebook stem -> notes section it follows, in the notes' order
@@ -45,15 +54,22 @@ NOTES_ORDER = [
 
 WIDGET_MIME = "application/vnd.jupyter.widget-view+json"
 PANEL_NOTE = "(interactive panel: run the notebook in JupyterLab to move the sliders)"
+LIVE_NOTE = (
+    "*The picture above is this panel's initial state. To move its sliders, open the notebook "
+    "live: the rocket button at the top of the page launches it on JupyterHub, Binder or Colab.*"
+)
+#: where the launch buttons point unless told otherwise (``make html REPO_URL=...``)
+PLACEHOLDER_REPO = "https://github.com/OWNER/nlctrl"
 
 
-def static_outputs(nb) -> int:
+def static_outputs(nb, *, live_note: bool = False) -> int:
     """Replace live widget outputs by their static picture, in place.
 
     A panel's output carries both the widget view and an ``image/png`` of its
     current figure; a static page cannot run the widget, so the widget view is
-    dropped and the picture stays. Widget outputs without a picture become a
-    short note. Returns the number of outputs changed.
+    dropped and the picture stays (followed by a short note when ``live_note``).
+    Widget outputs without a picture become a short note. Returns the number of
+    outputs changed.
 
     Examples
     --------
@@ -61,12 +77,18 @@ def static_outputs(nb) -> int:
     >>> nb = nbformat.v4.new_notebook()
     >>> out = nbformat.v4.new_output("display_data", data={WIDGET_MIME: {}, "image/png": "AA=="})
     >>> nb.cells.append(nbformat.v4.new_code_cell("panel", outputs=[out]))
-    >>> static_outputs(nb), sorted(nb.cells[0].outputs[0].data)
+    >>> static_outputs(nb, live_note=True), sorted(nb.cells[0].outputs[0].data)
     (1, ['image/png'])
+    >>> nb.cells[0].outputs[1].data["text/markdown"] == LIVE_NOTE
+    True
     """
+    import nbformat
+
     changed = 0
     for cell in nb.cells:
+        outputs = []
         for out in cell.get("outputs", []):
+            outputs.append(out)
             data = out.get("data", {})
             if WIDGET_MIME not in data:
                 continue
@@ -76,9 +98,100 @@ def static_outputs(nb) -> int:
                 data["text/plain"] = PANEL_NOTE
             else:
                 data.pop("text/plain", None)
+                if live_note:
+                    note = nbformat.v4.new_output("display_data", data={"text/markdown": LIVE_NOTE})
+                    outputs.append(note)
             changed += 1
+        if "outputs" in cell:
+            cell["outputs"] = outputs
     nb.metadata.pop("widgets", None)
     return changed
+
+
+def _is_verification(source: str) -> bool:
+    lines = [ln for ln in source.splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
+    starts = [ln for ln in lines if not ln.startswith((" ", "\t", ")", "]", "}"))]
+    return bool(starts) and all(ln.startswith("assert") for ln in starts)
+
+
+def tag_for_book(nb) -> dict:
+    r"""Tag the cells of an executed notebook so that its page reads like a book, in place.
+
+    The first code cell (the imports) shows collapsed (``hide-input``); cells that only
+    ``assert`` (the checks) are collapsed with their output (``hide-cell``). Returns the
+    count of each tag added.
+
+    Examples
+    --------
+    >>> import nbformat
+    >>> nb = nbformat.v4.new_notebook()
+    >>> nb.cells = [nbformat.v4.new_code_cell("import numpy as np"),
+    ...             nbformat.v4.new_code_cell("x = np.ones(2)"),
+    ...             nbformat.v4.new_code_cell("# the check\nassert x.sum() == 2")]
+    >>> tag_for_book(nb)
+    {'hide-input': 1, 'hide-cell': 1}
+    >>> [c.metadata.get("tags", []) for c in nb.cells]
+    [['hide-input'], [], ['hide-cell']]
+    """
+    counts = {"hide-input": 0, "hide-cell": 0}
+    code = [c for c in nb.cells if c.cell_type == "code"]
+    for i, cell in enumerate(code):
+        tag = "hide-input" if i == 0 else "hide-cell" if _is_verification(cell.source) else None
+        if tag is None:
+            continue
+        tags = cell.metadata.setdefault("tags", [])
+        if tag not in tags:
+            tags.append(tag)
+            counts[tag] += 1
+    return counts
+
+
+def launch_links(notebook: str, *, repo_url: str, branch: str = "main", hub_url: str = "") -> dict:
+    """Make the launch links of one course notebook: JupyterHub (nbgitpuller), Binder, Colab.
+
+    The same patterns as environment.md documents, and as the book theme's launch buttons
+    build (a test compares them with the built pages).
+
+    Parameters
+    ----------
+    notebook : str
+        Path of the notebook inside the repository, e.g. ``"notebooks/05_backstepping.ipynb"``.
+    repo_url : str
+        ``https://github.com/<owner>/<repo>``.
+    branch : str
+        The branch the links open.
+    hub_url : str
+        The class's JupyterHub (``https://hub.example.edu``); no JupyterHub link when empty.
+
+    Examples
+    --------
+    >>> links = launch_links("notebooks/05_backstepping.ipynb",
+    ...                      repo_url="https://github.com/uni/nlctrl", hub_url="https://hub.uni.edu")
+    >>> links["binder"]
+    'https://mybinder.org/v2/gh/uni/nlctrl/main?urlpath=lab/tree/notebooks/05_backstepping.ipynb'
+    >>> links["colab"]
+    'https://colab.research.google.com/github/uni/nlctrl/blob/main/notebooks/05_backstepping.ipynb'
+    >>> links["jupyterhub"].split("?")[0]
+    'https://hub.uni.edu/hub/user-redirect/git-pull'
+    """
+    match = re.fullmatch(r"https://github\.com/([^/]+)/([^/]+?)/?", repo_url)
+    if not match:
+        raise ValueError(
+            f"repo_url must look like https://github.com/<owner>/<repo>, not {repo_url!r}"
+        )
+    if not notebook.endswith(".ipynb") or notebook.startswith("/"):
+        raise ValueError(f"notebook must be a relative path to an .ipynb file, not {notebook!r}")
+    org, repo = match.groups()
+    links = {
+        "binder": f"https://mybinder.org/v2/gh/{org}/{repo}/{branch}?urlpath=lab/tree/{notebook}",
+        "colab": f"https://colab.research.google.com/github/{org}/{repo}/blob/{branch}/{notebook}",
+    }
+    if hub_url:
+        query = urlencode(
+            {"repo": repo_url, "urlpath": f"lab/tree/{repo}/{notebook}", "branch": branch}
+        )
+        links["jupyterhub"] = f"{hub_url.rstrip('/')}/hub/user-redirect/git-pull?{query}"
+    return links
 
 
 def _title(nb, fallback: str) -> str:
@@ -151,31 +264,80 @@ def _notebook_problems(nb, name: str) -> list[str]:
     return problems
 
 
-def _index_page(entries) -> str:
-    rows = "\n".join(
-        f'<li><a href="{html.escape(page)}">{html.escape(title)}</a> '
-        f'<span class="section">({html.escape(section)})</span></li>'
-        for page, title, section in entries
-    )
-    return f"""<!DOCTYPE html>
-<html lang="en"><head><meta charset="utf-8">
-<title>nlctrl: a nonlinear-control course companion</title>
-<style>body{{font-family:sans-serif;max-width:50em;margin:2em auto;line-height:1.5}}
-.section{{color:#666}}</style></head>
-<body><h1>nlctrl: a nonlinear-control course companion</h1>
-<p>The notebooks of the course, executed, in the order of the course notes.
-Panels show their initial
-plot here; open the notebooks in JupyterLab to move the sliders.</p>
-<ol class="notebooks">
+def _index_md(entries) -> str:
+    toc = "\n".join(stem for stem, _title, _section in entries)
+    rows = "\n".join(f"- [{title}]({stem}.ipynb) ({section})" for stem, title, section in entries)
+    return f"""# nlctrl: a nonlinear-control course companion
+
+The notebooks of the course, executed, in the order of the course notes. Each page shows
+its panels as their initial picture; the launch button at the top of a notebook page opens it
+live (JupyterHub, Binder or Colab) to move the sliders and answer the exercises.
+
 {rows}
-</ol>
-<p><a href="errata.html">Errata of the course notes</a></p>
-</body></html>
+
+The notes contain mistakes: the [errata page](errata.md) lists them with their corrections.
+
+```{{toctree}}
+:hidden:
+:maxdepth: 1
+:caption: Notebooks
+
+{toc}
+```
+
+```{{toctree}}
+:hidden:
+:caption: Reference
+
+errata
+```
 """
 
 
-def build_site(notebooks_dir, out_dir, *, timeout: float = 300.0) -> SiteReport:
-    """Execute every course notebook on a temporary copy and render the static site.
+_CONF = """# Sphinx configuration of the course book, written by nlctrl_helpers.tools.publish.
+project = "nlctrl"
+author = "nlctrl developers"
+extensions = ["myst_nb", "sphinx-mathjax-offline"]
+myst_enable_extensions = ["dollarmath", "amsmath"]
+nb_execution_mode = "off"  # executed (and checked) by nlctrl_helpers before the build
+nb_output_stderr = "show"
+nb_render_markdown_format = "myst"  # markdown outputs (erratum boxes) get $maths$ too
+smartquotes = False  # a prime in x'Px must stay a prime
+exclude_patterns = ["_build", "**.ipynb_checkpoints"]
+html_theme = "sphinx_book_theme"
+html_title = "nlctrl: nonlinear control"
+html_theme_options = {theme!r}
+"""
+
+
+def _theme_options(repo_url: str, branch: str, hub_url: str) -> dict:
+    launch = {
+        "binderhub_url": "https://mybinder.org",
+        "colab_url": "https://colab.research.google.com",
+        "notebook_interface": "jupyterlab",
+    }
+    if hub_url:
+        launch["jupyterhub_url"] = hub_url.rstrip("/")
+    return {
+        "repository_url": repo_url,
+        "repository_branch": branch,
+        "path_to_docs": "notebooks",
+        "use_repository_button": True,
+        "launch_buttons": launch,
+        "show_toc_level": 2,
+    }
+
+
+def build_site(
+    notebooks_dir,
+    out_dir,
+    *,
+    timeout: float = 300.0,
+    repo_url: str = PLACEHOLDER_REPO,
+    branch: str = "main",
+    hub_url: str = "",
+) -> SiteReport:
+    """Execute every course notebook on a temporary copy and build the book with Sphinx.
 
     Parameters
     ----------
@@ -185,6 +347,8 @@ def build_site(notebooks_dir, out_dir, *, timeout: float = 300.0) -> SiteReport:
         Output folder (created; existing pages are replaced).
     timeout : float
         Per-cell execution timeout in seconds.
+    repo_url, branch, hub_url : str
+        Where the launch buttons point (see :func:`launch_links`).
 
     Returns
     -------
@@ -196,33 +360,38 @@ def build_site(notebooks_dir, out_dir, *, timeout: float = 300.0) -> SiteReport:
     --------
     >>> import pathlib, tempfile
     >>> empty = pathlib.Path(tempfile.mkdtemp())
-    >>> build_site(empty, empty / "out").pages[-1].name
-    'errata.html'
+    >>> sorted(p.name for p in build_site(empty, empty / "out").pages)
+    ['errata.html', 'index.html']
     """
+    import sys
     import time
 
     import nbformat
     from nbclient import NotebookClient
-    from nbconvert import HTMLExporter
 
+    launch_links("notebooks/x.ipynb", repo_url=repo_url, branch=branch, hub_url=hub_url)
     src = pathlib.Path(notebooks_dir)
     out = pathlib.Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    exporter = HTMLExporter(template_name="lab")
     report = SiteReport()
     entries = []
     order = {stem: i for i, (stem, _) in enumerate(NOTES_ORDER)}
     sections = dict(NOTES_ORDER)
     stems = sorted((p.stem for p in src.glob("*.ipynb")), key=lambda s: (order.get(s, 99), s))
-    with tempfile.TemporaryDirectory(prefix="nlctrl-html-") as tmp:
-        work = pathlib.Path(tmp)
+    # the Sphinx sources stay beside the site (``<out>-src``), to rebuild or inspect
+    book = out.parent / f"{out.name}-src"
+    if book.exists():
+        shutil.rmtree(book)
+    book.mkdir(parents=True)
+    with tempfile.TemporaryDirectory(prefix="nlctrl-book-") as tmp:
+        work = pathlib.Path(tmp) / "run"
+        work.mkdir()
         for stem in stems:
             shutil.copy2(src / f"{stem}.ipynb", work / f"{stem}.ipynb")
         for stem in stems:
             nb = nbformat.read(work / f"{stem}.ipynb", as_version=4)
             start = time.perf_counter()
             client = NotebookClient(
-                nb, timeout=timeout, kernel_name="python3", resources={"metadata": {"path": tmp}}
+                nb, timeout=timeout, kernel_name="python3", resources={"metadata": {"path": work}}
             )
             try:
                 client.execute()
@@ -230,27 +399,43 @@ def build_site(notebooks_dir, out_dir, *, timeout: float = 300.0) -> SiteReport:
                 report.problems.append(f"{stem}: execution failed: {type(exc).__name__}")
             report.seconds[stem] = time.perf_counter() - start
             report.problems += _notebook_problems(nb, stem)
-            static_outputs(nb)
-            body, _ = exporter.from_notebook_node(nb)
-            page = out / f"{stem}.html"
-            page.write_text(body, encoding="utf-8")
-            report.pages.append(page)
-            entries.append((page.name, _title(nb, stem), sections.get(stem, "")))
-    errata_nb = nbformat.v4.new_notebook()
-    errata_nb.cells.append(nbformat.v4.new_markdown_cell(errata_markdown()))
-    body, _ = exporter.from_notebook_node(errata_nb)
-    (out / "errata.html").write_text(body, encoding="utf-8")
-    (out / "index.html").write_text(_index_page(entries), encoding="utf-8")
+            static_outputs(nb, live_note=True)
+            tag_for_book(nb)
+            nbformat.write(nb, book / f"{stem}.ipynb")
+            entries.append((stem, _title(nb, stem), sections.get(stem, "")))
+        (book / "errata.md").write_text(errata_markdown(), encoding="utf-8")
+        (book / "index.md").write_text(_index_md(entries), encoding="utf-8")
+        theme = _theme_options(repo_url, branch, hub_url)
+        (book / "conf.py").write_text(_CONF.format(theme=theme), encoding="utf-8")
+        if out.exists():
+            shutil.rmtree(out)
+        cmd = [sys.executable, "-m", "sphinx", "-b", "html", "-q", "-n", str(book), str(out)]
+        cmd += ["-d", str(pathlib.Path(tmp) / "doctrees")]
+        run = subprocess.run(cmd, capture_output=True, text=True)
+        if run.returncode != 0:
+            report.problems.append(f"sphinx-build failed: {run.stderr.strip()[-2000:]}")
+        for line in run.stderr.splitlines():
+            if "WARNING" in line or "ERROR" in line:
+                report.problems.append(f"sphinx: {line.strip()}")
+    out.mkdir(parents=True, exist_ok=True)
     (out / "build-report.json").write_text(
-        json.dumps({"seconds": report.seconds, "problems": report.problems}, indent=1)
+        json.dumps(
+            {
+                "seconds": report.seconds,
+                "problems": report.problems,
+                "launch": {"repo_url": repo_url, "branch": branch, "hub_url": hub_url},
+            },
+            indent=1,
+        )
     )
-    report.pages.append(out / "index.html")
-    report.pages.append(out / "errata.html")
+    report.pages = [out / f"{stem}.html" for stem in stems]
+    report.pages += [out / "index.html", out / "errata.html"]
     return report
 
 
 _ERROR_MARKERS = (
-    re.compile(r'data-mime-type="application/vnd\.jupyter\.stderr"'),
+    re.compile(r'class="[^"]*\boutput stderr\b'),
+    re.compile(r'class="[^"]*\boutput traceback\b'),
     re.compile(r"Traceback \(most recent call last\)"),
 )
 

@@ -1,0 +1,98 @@
+"""Run a course notebook in a real kernel, then ask the kernel questions.
+
+The notebooks show; these tests verify. :class:`KernelNotebook` executes every cell of a
+notebook in order with nbclient (as *Run All* does), fails on an error or on any
+stderr output (a warning), and keeps the kernel alive so that a test can then inspect
+or drive what the notebook built (``nbk.value("panel.values")``, ``nbk.run("...")``)
+without a single assert cell in front of the student.
+"""
+
+from __future__ import annotations
+
+import ast
+import json
+import pathlib
+
+import nbformat
+from nbclient import NotebookClient
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+
+
+class CellError(AssertionError):
+    """A cell raised, or wrote to stderr."""
+
+
+class KernelNotebook:
+    """A notebook executed top to bottom, with its kernel kept for questions."""
+
+    def __init__(self, path, timeout: float = 300.0):
+        self.path = pathlib.Path(path)
+        self.nb = nbformat.read(self.path, as_version=4)
+        self.client = NotebookClient(
+            self.nb,
+            timeout=timeout,
+            kernel_name="python3",
+            resources={"metadata": {"path": str(self.path.parent)}},
+        )
+        self._extra = 0
+
+    # -- lifecycle ---------------------------------------------------------------------
+    def start(self) -> KernelNotebook:
+        self.client.km = self.client.create_kernel_manager()
+        self.client.start_new_kernel()
+        self.client.start_new_kernel_client()
+        for index, cell in enumerate(self.nb.cells):
+            if cell.cell_type != "code":
+                continue
+            try:
+                self.client.execute_cell(cell, index)
+            except Exception as exc:  # CellExecutionError carries the traceback text
+                raise CellError(f"{self.path.name} cell {index} raised:\n{exc}") from None
+            for out in cell.outputs:
+                if out.get("output_type") == "stream" and out.get("name") == "stderr":
+                    raise CellError(
+                        f"{self.path.name} cell {index} wrote to stderr:\n{out['text'][:2000]}"
+                    )
+        return self
+
+    def stop(self) -> None:
+        if getattr(self.client, "km", None) is not None:
+            self.client._cleanup_kernel()
+
+    # -- questions -----------------------------------------------------------------------
+    def run(self, code: str) -> list:
+        """Execute ``code`` in the kernel (not in the notebook) and return its outputs."""
+        cell = nbformat.v4.new_code_cell(code)
+        self._extra += 1
+        try:
+            self.client.execute_cell(cell, len(self.nb.cells) + self._extra)
+        except Exception as exc:
+            raise CellError(f"{self.path.name}: test code raised:\n{exc}") from None
+        errors = [o for o in cell.outputs if o.get("name") == "stderr"]
+        if errors:
+            raise CellError(f"{self.path.name}: test code wrote to stderr:\n{errors[0]['text']}")
+        return cell.outputs
+
+    def value(self, expr: str):
+        """The value of ``expr`` in the kernel, through JSON (``repr`` for the rest)."""
+        outs = self.run(f"__import__('json').dumps({expr}, default=repr)")
+        for out in outs:
+            if out.get("output_type") == "execute_result":
+                return json.loads(ast.literal_eval(out["data"]["text/plain"]))
+        raise CellError(f"{self.path.name}: no value for {expr!r}")
+
+    def cells(self, kind: str = "code") -> list[tuple[int, str]]:
+        """``(index, source)`` of every cell of ``kind``."""
+        return [(i, c.source) for i, c in enumerate(self.nb.cells) if c.cell_type == kind]
+
+    def outputs_text(self, index: int) -> str:
+        """Everything cell ``index`` showed, as text (streams, plain and markdown/html data)."""
+        parts = []
+        for out in self.nb.cells[index].get("outputs", []):
+            if "text" in out:
+                parts.append(out["text"])
+            for mime in ("text/plain", "text/markdown", "text/html"):
+                if mime in out.get("data", {}):
+                    parts.append(out["data"][mime])
+        return "\n".join(parts)
