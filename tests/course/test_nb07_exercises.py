@@ -9,9 +9,21 @@ from nlctrl_helpers.course.nb07_visual_servoing.exercises import (
     check_uncontrolled_dimension,
     check_wrap,
 )
-from nlctrl_helpers.course.nb07_visual_servoing.spherical_camera import derived_point_jacobian
+from nlctrl_helpers.course.nb07_visual_servoing.spherical_camera import JACOBIAN_SYMBOLS
 
 gamma, sigma = sp.symbols("gamma sigma", positive=True)
+s1, s2, r = JACOBIAN_SYMBOLS
+# the right L_{i,a} (derived in notebook 07; checked against the numeric Jacobian in
+# test_nb07_spherical_camera), written out in a form different from the checker's
+RIGHT_LA = (
+    sp.Matrix(
+        [
+            [-sp.cos(s1) * sp.cos(s2), -sp.cos(s1) * sp.sin(s2), sp.sin(s1)],
+            [sp.sin(s2) / sp.sin(s1), -sp.cos(s2) / sp.sin(s1), 0],
+        ]
+    )
+    / r
+)
 
 
 def _no_leak(result, *forbidden):
@@ -21,7 +33,7 @@ def _no_leak(result, *forbidden):
 
 
 def test_right_answers_pass():
-    assert check_translation_partition(derived_point_jacobian()[:, :3]).passed
+    assert check_translation_partition(RIGHT_LA).passed
     assert check_lyapunov_ratio(1 - 2 * gamma + gamma**2).passed
     assert check_best_gamma(1).passed
     assert check_uncontrolled_dimension(4).passed
@@ -43,7 +55,7 @@ def test_placeholders_are_not_answered_yet():
 
 
 def test_intended_hints_and_no_leaks():
-    r = check_translation_partition(-derived_point_jacobian()[:, :3])
+    r = check_translation_partition(-RIGHT_LA)
     assert not r.passed and "sign" in r.hint
     r = check_lyapunov_ratio(1 - gamma)
     assert "quadratic" in r.hint

@@ -4,15 +4,12 @@ import sympy as sp
 
 from nlctrl_helpers.course.nb07_visual_servoing.camera_pose import Pose, so3_exp
 from nlctrl_helpers.course.nb07_visual_servoing.spherical_camera import (
-    JACOBIAN_SYMBOLS,
     bearings,
     condition_number,
-    derived_point_jacobian,
     feature_error,
     finite_difference_jacobian,
     image_jacobian,
     jacobian_partitions,
-    notes_point_jacobian,
     points_from_features,
     project,
     wrap_angle,
@@ -89,13 +86,31 @@ def test_opposite_convention_flips_every_sign():
     assert np.allclose(np.column_stack(cols), -image_jacobian(s, r), atol=1e-6)
 
 
-def test_sympy_derivation_reproduces_every_printed_entry():
-    diff = (derived_point_jacobian() - notes_point_jacobian()).applyfunc(sp.simplify)
-    assert diff == sp.zeros(2, 6)
-    s1, s2, r = JACOBIAN_SYMBOLS
-    f = sp.lambdify((s1, s2, r), notes_point_jacobian(), "numpy")
-    La, Lb = jacobian_partitions(0.8, -2.4, 1.7)
-    assert np.allclose(np.array(f(0.8, -2.4, 1.7), float), np.hstack([La, Lb]))
+def _sympy_point_jacobian():
+    """``[L_a, L_b]`` of one point by sympy, as a function of its camera coordinates.
+
+    The route differs from notebook 07's (which differentiates ``P = r p(s)``): here the two
+    angles of ``P = (x, y, z)`` are differentiated directly along ``dP/dt = -v - w x P``.
+    """
+    x, y, z = sp.symbols("x y z", real=True)
+    v = sp.Matrix(sp.symbols("v1:4", real=True))
+    w = sp.Matrix(sp.symbols("w1:4", real=True))
+    P = sp.Matrix([x, y, z])
+    angles = sp.Matrix([sp.acos(z / P.norm()), sp.atan2(y, x)])
+    L = (angles.jacobian(P) * (-v - w.cross(P))).jacobian([*v, *w])
+    return sp.lambdify((x, y, z), L, "numpy")
+
+
+def test_closed_form_jacobian_equals_the_sympy_derivation():
+    derived = _sympy_point_jacobian()
+    P = _random_points(np.random.default_rng(5), 25)
+    s, r = project(P)
+    L = image_jacobian(s, r)
+    for i in range(P.shape[1]):
+        expected = np.array(derived(*P[:, i]), dtype=float)
+        assert np.allclose(L[2 * i : 2 * i + 2], expected, rtol=1e-12, atol=1e-12)
+    La, Lb = jacobian_partitions(s[0], s[1], r[0])
+    assert np.allclose(np.hstack([La, Lb]), np.array(derived(*P[:, 0]), dtype=float))
 
 
 def test_conditioning_blows_up_like_one_over_sin_near_the_pole():

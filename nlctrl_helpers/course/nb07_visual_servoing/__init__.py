@@ -34,13 +34,11 @@ _EXPORTS = {
     ],
     ".spherical_camera": [
         "condition_number",
-        "derived_point_jacobian",
         "feature_error",
         "finite_difference_jacobian",
         "image_jacobian",
         "jacobian_partitions",
         "JACOBIAN_SYMBOLS",
-        "notes_point_jacobian",
         "points_from_features",
         "project",
     ],

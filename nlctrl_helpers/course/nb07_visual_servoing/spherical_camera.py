@@ -30,8 +30,6 @@ Examples
 
 from __future__ import annotations
 
-from functools import cache
-
 import numpy as np
 import sympy as sp
 
@@ -47,8 +45,6 @@ __all__ = [
     "wrap_angle",
     "feature_error",
     "condition_number",
-    "derived_point_jacobian",
-    "notes_point_jacobian",
     "JACOBIAN_SYMBOLS",
 ]
 
@@ -238,6 +234,8 @@ def _jacobian(th, ph, r) -> np.ndarray:
 
     Vectorised over the points: the twelve entries of a row block are computed for all points
     at once and interleaved by one transpose (a servoing loop calls this at every step).
+    The formula is derived with sympy in notebook 07 (section 2); the tests compare it with
+    a second sympy derivation.
     """
     ct, st, cp, sp_ = np.cos(th), np.sin(th), np.cos(ph), np.sin(ph)
     rst = r * st
@@ -355,70 +353,3 @@ def finite_difference_jacobian(points_cam, h: float = 1e-6) -> np.ndarray:
         diff[1::2] = wrap_angle(diff[1::2])
         cols.append(diff / (2.0 * h))
     return np.column_stack(cols)
-
-
-@cache
-def derived_point_jacobian() -> sp.Matrix:
-    """Derive the 2 x 6 Jacobian of one point with sympy from the projection.
-
-    Differentiates ``s^1 = arccos(z/r)`` and ``s^2 = atan2(y, x)`` along
-    ``dP/dt = -v - w x P`` with respect to ``u = (v, w)``, then writes the result in
-    ``(s1, s2, r)`` (see :data:`JACOBIAN_SYMBOLS`) using ``sin(s1) > 0`` away from the poles.
-    Takes about a second (cached).
-
-    Examples
-    --------
-    >>> J = derived_point_jacobian()
-    >>> J.shape
-    (2, 6)
-    >>> s1, s2, r = JACOBIAN_SYMBOLS
-    >>> J[0, 2]
-    sin(s1)/r
-    """
-    x, y, z = sp.symbols("x y z", real=True)
-    v = sp.Matrix(sp.symbols("v1:4", real=True))
-    w = sp.Matrix(sp.symbols("w1:4", real=True))
-    P = sp.Matrix([x, y, z])
-    Pdot = -v - w.cross(P)  # camera twist (v, w) in the camera frame, point fixed in the world
-    feats = sp.Matrix([sp.atan2(sp.sqrt(x**2 + y**2), z), sp.atan2(y, x)])  # = arccos(z/r)
-    J = (feats.jacobian(P) * Pdot).jacobian(sp.Matrix([*v, *w]))
-    # on the sphere: cos/sin of the colatitude (c, q > 0 off the poles) and of the longitude
-    c, c2, q2 = sp.symbols("c c2 q2", real=True)
-    q = sp.Symbol("q", positive=True)
-    r = JACOBIAN_SYMBOLS[2]
-    J = J.subs({x: r * q * c2, y: r * q * q2, z: r * c})
-
-    def reduce(expr):
-        expr = sp.cancel(expr).subs(q2**2, 1 - c2**2)  # cos^2 + sin^2 = 1 (longitude)
-        expr = sp.cancel(sp.powsimp(expr, force=True)).subs(c**2, 1 - q**2)  # colatitude
-        return sp.factor(sp.cancel(expr))
-
-    s1, s2, _ = JACOBIAN_SYMBOLS
-    back = {c: sp.cos(s1), q: sp.sin(s1), c2: sp.cos(s2), q2: sp.sin(s2)}
-    return J.applyfunc(reduce).subs(back)
-
-
-@cache
-def notes_point_jacobian() -> sp.Matrix:
-    """Return ``[L_{i,a}, L_{i,b}]`` exactly as printed in notes 4.6.4, in ``(s1, s2, r)``.
-
-    Examples
-    --------
-    >>> notes_point_jacobian()[1, 5]
-    -1
-    """
-    s1, s2, r = JACOBIAN_SYMBOLS
-    C, S = sp.cos, sp.sin
-    La = sp.Matrix(
-        [
-            [-C(s1) * C(s2) / r, -C(s1) * S(s2) / r, S(s1) / r],
-            [S(s2) / (r * S(s1)), -C(s2) / (r * S(s1)), 0],
-        ]
-    )
-    Lb = sp.Matrix(
-        [
-            [S(s2), -C(s2), 0],
-            [C(s2) * C(s1) / S(s1), S(s2) * C(s1) / S(s1), -1],
-        ]
-    )
-    return La.row_join(Lb)
