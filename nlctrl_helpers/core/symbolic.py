@@ -759,16 +759,24 @@ class CoordinateChange:
         return solutions[0]
 
     def _verify(self):
-        new_vec = sp.Matrix(self.new)
-        round_new = sp.Matrix([self.forward[k].xreplace(self.inverse) for k in self.new])
-        res = check_identity(round_new, new_vec, timeout=self.timeout)
-        if not res.holds:
-            raise ValueError(f"inverse does not invert new_coords: g(inverse(new)) != new: {res}")
-        old_vec = sp.Matrix(self.eliminate)
-        round_old = sp.Matrix([self.inverse[k].xreplace(self.forward) for k in self.eliminate])
-        res = check_identity(round_old, old_vec, timeout=self.timeout)
-        if not res.holds:
-            raise ValueError(f"inverse does not invert new_coords: inverse(g(old)) != old: {res}")
+        trips = (
+            ("g(inverse(new)) != new", self.new, self.forward, self.inverse),
+            ("inverse(g(old)) != old", self.eliminate, self.inverse, self.forward),
+        )
+        for label, targets, there, back in trips:
+            # entries that the cheap targeted simplification already reduces to 0 are proved;
+            # only the others go to check_identity (whose general simplify takes seconds)
+            left = [
+                (there[k].xreplace(back), k)
+                for k in targets
+                if _targeted_simplify(there[k].xreplace(back) - k) != 0
+            ]
+            if not left:
+                continue
+            trip, target = sp.Matrix([a for a, _ in left]), sp.Matrix([k for _, k in left])
+            res = check_identity(trip, target, timeout=self.timeout)
+            if not res.holds:
+                raise ValueError(f"inverse does not invert new_coords: {label}: {res}")
 
     def to_new(self, expr, *, simplify: bool = True):
         """Express ``expr`` (in old variables) in the new coordinates.
@@ -836,7 +844,7 @@ class CoordinateChange:
         pair = dict(zip(self.eliminate, self.new, strict=True))
         return tuple(pair.get(s, s) for s in states)
 
-    def transform_field(self, rhs, states: Sequence):
+    def transform_field(self, rhs, states: Sequence, *, simplify: str | bool = "targeted"):
         """Rewrite ``xdot = f(x)`` in the new coordinates.
 
         The new coordinates evolve as ``d/dt g(x) = (dg/dx) f(x)``; kept states
@@ -850,6 +858,13 @@ class CoordinateChange:
             Right-hand side in the old coordinates, one entry per state.
         states : sequence of sympy.Symbol
             Old state vector.
+        simplify : {"targeted", "full", False}, optional
+            How each entry is tidied after the substitution. ``"targeted"`` (default): the
+            shortest (by ``count_ops``) of ``cancel(e)`` and, when ``e`` has trigonometric
+            functions, ``trigsimp(factor(expand_trig(e)))`` and its expansion; this handles
+            the typical changes (error coordinates, polar coordinates) in well under a second,
+            where a full ``simplify`` of the polar unicycle takes seconds. ``"full"``: the
+            time-bounded :func:`bounded_simplify` of :meth:`to_new`. ``False``: substitute only.
 
         Returns
         -------
@@ -866,6 +881,18 @@ class CoordinateChange:
         >>> new_states, new_rhs = cc.transform_field([xi**4 + sp.sin(xi) + eta, nu], (xi, eta))
         >>> new_states, new_rhs[0]
         ((xi, z), -k1*xi + z)
+
+        Polar coordinates of a unicycle (the inverse is given: ``atan2`` has no unique one):
+
+        >>> x, y, th, u, w = sp.symbols("x y theta u w", real=True)
+        >>> rho = sp.Symbol("rho", positive=True)
+        >>> al, be = sp.symbols("alpha beta", real=True)
+        >>> polar = CoordinateChange(
+        ...     {rho: sp.sqrt(x**2 + y**2), al: sp.atan2(y, x), be: sp.atan2(y, x) - th},
+        ...     inverse={x: rho * sp.cos(al), y: rho * sp.sin(al), th: al - be},
+        ... )
+        >>> polar.transform_field([u * sp.cos(th), u * sp.sin(th), w], (x, y, th))[1].T
+        Matrix([[u*cos(beta), -u*sin(beta)/rho, -w - u*sin(beta)/rho]])
         """
         states = tuple(states)
         f = sp.Matrix(list(rhs) if not isinstance(rhs, sp.MatrixBase) else list(rhs))
@@ -877,8 +904,24 @@ class CoordinateChange:
             for k, g in self.forward.items()
         }
         old_rate = dict(zip(states, f, strict=True))
-        entries = [grads[s] if s in grads else old_rate[s] for s in new_states]
-        return new_states, self.to_new(sp.Matrix(entries))
+        entries = sp.Matrix([grads[s] if s in grads else old_rate[s] for s in new_states])
+        if simplify == "full":
+            return new_states, self.to_new(entries)
+        substituted = self.to_new(entries, simplify=False)
+        if simplify is False:
+            return new_states, substituted
+        if simplify != "targeted":
+            raise ValueError(f'simplify must be "targeted", "full" or False, got {simplify!r}')
+        return new_states, substituted.applyfunc(_targeted_simplify)
+
+
+def _targeted_simplify(expr):
+    """Shortest of a few cheap canonical forms of ``expr`` (no general ``simplify``)."""
+    candidates = [sp.cancel(expr)]
+    if expr.has(TrigonometricFunction, HyperbolicFunction):
+        tidy = sp.trigsimp(sp.factor(sp.expand_trig(expr)))
+        candidates += [tidy, sp.expand(tidy)]
+    return min(candidates, key=sp.count_ops)
 
 
 def _matrix_or_expr(expr):

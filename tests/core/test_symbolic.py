@@ -211,6 +211,39 @@ def test_polar_coordinates_with_given_inverse():
     assert check_identity(rhs, expected).holds
 
 
+def test_transform_field_simplify_modes():
+    xc, yc, th, u1, ut = sp.symbols("x_c y_c theta u_1 u_t", real=True)
+    z1 = sp.Symbol("z1", positive=True)
+    z2, z3 = sp.symbols("z2 z3", real=True)
+    cc = CoordinateChange(
+        {z1: sp.sqrt(xc**2 + yc**2), z2: sp.atan2(yc, xc), z3: sp.atan2(yc, xc) - th},
+        inverse={xc: z1 * sp.cos(z2), yc: z1 * sp.sin(z2), th: z2 - z3},
+    )
+    field = ([u1 * sp.cos(th), u1 * sp.sin(th), ut], (xc, yc, th))
+    _, targeted = cc.transform_field(*field)
+    # the targeted simplification reaches the short form itself (no general simplify)
+    assert targeted == sp.Matrix(
+        [u1 * sp.cos(z3), -u1 * sp.sin(z3) / z1, -u1 * sp.sin(z3) / z1 - ut]
+    )
+    _, raw = cc.transform_field(*field, simplify=False)
+    assert raw != targeted and raw[1].has(sp.sin(z2))  # substituted, not simplified
+    assert check_identity(raw, targeted).holds
+    _, full = cc.transform_field(*field, simplify="full")
+    assert sp.simplify(full - targeted) == sp.zeros(3, 1)
+    with pytest.raises(ValueError, match="simplify must be"):
+        cc.transform_field(*field, simplify="fast")
+
+
+def test_targeted_simplify_keeps_the_shorter_form():
+    from nlctrl_helpers.core.symbolic import _targeted_simplify
+
+    x = sp.Symbol("x", real=True)
+    # expand_trig would lengthen sin(2x): the unexpanded form is kept
+    assert _targeted_simplify(sp.sin(2 * x)) == sp.sin(2 * x)
+    assert _targeted_simplify((x**2 - 1) / (x - 1)) == x + 1
+    assert _targeted_simplify(sp.sin(x) ** 2 + sp.cos(x) ** 2) == 1
+
+
 def test_error_coordinates_of_mrac():
     xs, xm, k, e1, kt, a, am = sp.symbols("x x_m k e_1 ktilde a a_m")
     cc = CoordinateChange({e1: xs - xm, kt: k - (a + am)}, [xs, k])

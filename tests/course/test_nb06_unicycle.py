@@ -4,14 +4,11 @@ import sympy as sp
 
 from nlctrl_helpers.core.simulation import simulate
 from nlctrl_helpers.course.nb06_wheeled_robot.unicycle import (
-    THETA,
     U1,
     UT,
     Z1,
     Z2,
     Z3,
-    X,
-    Y,
     cartesian_model,
     derive_polar_dynamics,
     polar_model,
@@ -29,19 +26,6 @@ def test_derived_polar_dynamics_match_the_notes_and_the_model():
     assert sp.simplify(rhs - polar_model().rhs) == sp.zeros(3, 1)
 
 
-def test_polar_dynamics_agree_with_the_core_coordinate_change():
-    from nlctrl_helpers.core.symbolic import CoordinateChange
-
-    r = sp.Symbol("r", positive=True)
-    cc = CoordinateChange(
-        {r: sp.sqrt(X**2 + Y**2), Z2: sp.atan2(Y, X), Z3: sp.atan2(Y, X) - THETA},
-        [X, Y, THETA],
-        inverse={X: r * sp.cos(Z2), Y: r * sp.sin(Z2), THETA: Z2 - Z3},
-    )
-    _, rhs = cc.transform_field(cartesian_model().rhs, (X, Y, THETA))
-    assert sp.simplify(rhs.subs(r, Z1) - derive_polar_dynamics()) == sp.zeros(3, 1)
-
-
 def test_polar_rates_match_finite_differences_of_a_cartesian_run():
     # roughly a circle around the goal (all four quadrants), with a wobble in speed
     def u(t, x):
@@ -55,8 +39,11 @@ def test_polar_rates_match_finite_differences_of_a_cartesian_run():
     dt = t[1] - t[0]
     fd = (z_cont[:, 2:] - z_cont[:, :-2]) / (2 * dt)
     uu = np.array([u(ti, None) for ti in t[1:-1]]).T
-    f = polar_model().numeric_rhs()
-    exact = np.column_stack([f(0.0, z[:, i + 1], u=uu[:, i]) for i in range(0, t.size - 2, 97)])
+    # the derived model itself (derive_polar_dynamics), not only the hand-written polar_model
+    f = sp.lambdify((Z1, Z2, Z3, U1, UT), derive_polar_dynamics(), "numpy")
+    exact = np.column_stack(
+        [np.ravel(f(*z[:, i + 1], *uu[:, i])) for i in range(0, t.size - 2, 97)]
+    )
     assert np.min(z[0]) > 0.1  # away from the singular goal
     assert np.allclose(fd[:, ::97], exact, atol=1e-5)
     assert np.ptp(z_cont[1]) > 2 * np.pi - 1  # it did go around

@@ -23,7 +23,6 @@ _EXPORTS = {
     ".robot_plots": ["plot_paths", "robot_animation"],
     ".unicycle": [
         "cartesian_model",
-        "derive_polar_dynamics",
         "polar_model",
         "sinc",
         "to_polar",
@@ -53,7 +52,7 @@ _EXPORTS = {
         "steering_law",
     ],
     "nlctrl_helpers.core.simulation": ["simulate"],
-    "nlctrl_helpers.core.symbolic": ["check_identity"],
+    "nlctrl_helpers.core.symbolic": ["check_identity", "CoordinateChange"],
     "nlctrl_helpers.errata": ["show_erratum"],
 }
 

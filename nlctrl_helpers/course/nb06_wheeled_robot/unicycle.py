@@ -2,9 +2,9 @@
 
 * :func:`cartesian_model` - ``x' = u1 cos(theta)``, ``y' = u1 sin(theta)``,
   ``theta' = ut`` as a :class:`~nlctrl_helpers.core.systems.SymbolicSystem`.
-* :func:`derive_polar_dynamics` - the polar-coordinate dynamics derived with
-  sympy from the Cartesian model by the chain rule (``z1`` radius, ``z2`` the
-  four-quadrant angle of the position, ``z3 = z2 - theta``).
+* :func:`derive_polar_dynamics` - the polar-coordinate dynamics derived from the
+  Cartesian model by ``CoordinateChange.transform_field`` (``z1`` radius, ``z2``
+  the four-quadrant angle of the position, ``z3 = z2 - theta``).
 * :func:`polar_model` - the same dynamics as a system (singular at ``z1 = 0``).
 * :func:`to_polar`, :func:`to_cartesian`, :func:`wrap_angle` - numeric
   conversions (vectorised, angles wrapped to ``(-pi, pi]``).
@@ -28,6 +28,7 @@ import numpy as np
 import sympy as sp
 
 from nlctrl_helpers.core._validate import finite_array
+from nlctrl_helpers.core.symbolic import CoordinateChange
 from nlctrl_helpers.core.systems import SymbolicSystem
 
 __all__ = [
@@ -81,13 +82,11 @@ def cartesian_model() -> SymbolicSystem:
 def derive_polar_dynamics() -> sp.Matrix:
     """Derive ``(z1', z2', z3')`` from the Cartesian model with sympy.
 
-    The polar coordinates are ``z1 = sqrt(x^2 + y^2)``, ``z2 = atan2(y, x)``
-    and ``z3 = z2 - theta``. Their time derivatives follow from the chain rule
-    along the Cartesian model; the result is rewritten in the polar variables
-    with ``x = z1 cos z2``, ``y = z1 sin z2``, ``theta = z2 - z3`` (valid for
-    ``z1 > 0``) and simplified: the sines and cosines of ``z2 - z3`` are
-    expanded, the quotient factored and ``sin^2 + cos^2 = 1`` applied (a few
-    times faster than a general ``simplify``, same result).
+    The polar coordinates ``z1 = sqrt(x^2 + y^2)``, ``z2 = atan2(y, x)``, ``z3 = z2 - theta``
+    (inverse ``x = z1 cos z2``, ``y = z1 sin z2``, ``theta = z2 - z3``, valid for ``z1 > 0``)
+    are a :class:`~nlctrl_helpers.core.symbolic.CoordinateChange`; its ``transform_field``
+    applies the chain rule along the Cartesian model. Notebook 06 writes the same derivation
+    in its cells; this function serves the tests and the errata proofs.
 
     Returns
     -------
@@ -100,16 +99,13 @@ def derive_polar_dynamics() -> sp.Matrix:
     Matrix([[u1*cos(z3), -u1*sin(z3)/z1, -u1*sin(z3)/z1 - ut]])
     """
     model = cartesian_model()
-    rate = dict(zip(model.states, model.rhs, strict=True))
     r = sp.Symbol("r", positive=True)  # z1 > 0 while deriving, so sqrt(r^2) = r
-    polar = [sp.sqrt(X**2 + Y**2), sp.atan2(Y, X), sp.atan2(Y, X) - THETA]
-    inverse = {X: r * sp.cos(Z2), Y: r * sp.sin(Z2), THETA: Z2 - Z3}
-    out = []
-    for g in polar:
-        dg = sum((sp.diff(g, s) * f for s, f in rate.items()), sp.S.Zero)
-        tidy = sp.trigsimp(sp.factor(sp.expand_trig(dg.xreplace(inverse))))
-        out.append(sp.expand(tidy).subs(r, Z1))
-    return sp.Matrix(out)
+    polar = CoordinateChange(
+        {r: sp.sqrt(X**2 + Y**2), Z2: sp.atan2(Y, X), Z3: sp.atan2(Y, X) - THETA},
+        inverse={X: r * sp.cos(Z2), Y: r * sp.sin(Z2), THETA: Z2 - Z3},
+    )
+    _, rhs = polar.transform_field(model.rhs, model.states)
+    return rhs.subs(r, Z1)
 
 
 def polar_model() -> SymbolicSystem:
