@@ -244,3 +244,56 @@ def test_cold_start_status_tells_the_truth_whatever_slsqp_does():
         assert cold.status in ("infeasible", "max_iter", "failed") and cold.message
         if cold.status == "infeasible":
             assert cold.max_violation > 1e-6 and not verify_optimality(ocp, x0, cold.u).passed
+
+
+def test_from_sympy_reads_weights_and_bounds_off_the_formulas():
+    pend = inverted_pendulum()
+    theta, omega = pend.states
+    (u,) = pend.inputs
+    prob = FiniteHorizonProblem.from_sympy(
+        pend,
+        8,
+        2 * theta**2 + theta * omega + omega**2 / 2 + 3 * u**2,
+        theta**2 + 4 * omega**2,
+        [sp.Abs(u) <= 2, omega <= 0.5, omega >= -0.7, omega <= 0.4, sp.Abs(omega) <= 0.6],
+    )
+    assert np.array_equal(prob.Q, [[2.0, 0.5], [0.5, 0.5]]) and np.array_equal(prob.R, [[3.0]])
+    assert np.array_equal(prob.P, np.diag([1.0, 4.0]))
+    assert np.array_equal(prob.u_bounds, ([-2.0], [2.0]))
+    assert np.array_equal(prob.x_bounds, ([-np.inf, -0.6], [np.inf, 0.4]))  # tightest per side
+    same = FiniteHorizonProblem(
+        pend, 8, Q=prob.Q, R=prob.R, P=prob.P, u_bounds=(-2, 2), x_bounds=prob.x_bounds
+    )
+    x0 = [0.3, 0.0]
+    assert np.array_equal(prob.solve(x0).u, same.solve(x0).u)
+    none = FiniteHorizonProblem.from_sympy(pend, 8, theta**2 + u**2)
+    assert not none.P.any() and np.all(np.isinf(none.u_bounds)) and np.all(np.isinf(none.x_bounds))
+
+
+def test_from_sympy_rejects_what_is_not_a_quadratic_problem():
+    pend = inverted_pendulum()
+    theta, omega = pend.states
+    (u,) = pend.inputs
+    a = pend.params[0].symbol
+    good = theta**2 + u**2
+    cases = [
+        (dict(running_cost=good + theta), "running_cost must be a quadratic form"),
+        (dict(running_cost=good + 1), "running_cost must be a quadratic form"),
+        (dict(running_cost=sp.cos(theta) + u**2), "running_cost must be a quadratic form"),
+        (dict(running_cost=good + theta * u), "no x'Su cross terms"),
+        (dict(running_cost=a * theta**2 + u**2), r"running_cost may use only .*\['a'\]"),
+        (dict(running_cost="not a cost"), "running_cost must be a sympy expression"),
+        (dict(running_cost=good, terminal_cost=u**2), r"terminal_cost may use only .*\['u'\]"),
+        (dict(running_cost=good, constraints=[u < 1]), r"constraints\[0\] must be a relation"),
+        (dict(running_cost=good, constraints=[theta + omega <= 1]), r"constraints\[0\] must bound"),
+        (dict(running_cost=good, constraints=[u <= a]), r"constraints\[0\] must bound"),
+        (dict(running_cost=good, constraints=[u >= 1, u <= 0.5]), "no feasible value of u: 1 <="),
+        (
+            dict(running_cost=good, constraints=[sp.Abs(u) <= -1]),
+            r"constraints\[0\] is already False",
+        ),
+        (dict(running_cost=-(theta**2) + u**2), "Q"),  # not positive semidefinite
+    ]
+    for kwargs, match in cases:
+        with pytest.raises(ValueError, match=match):
+            FiniteHorizonProblem.from_sympy(pend, 5, **kwargs)

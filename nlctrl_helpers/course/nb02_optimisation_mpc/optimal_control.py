@@ -38,6 +38,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
+import sympy as sp
 
 from nlctrl_helpers.core._blas_threads import single_blas_thread
 from nlctrl_helpers.core._lambdify import lambdify
@@ -246,6 +247,82 @@ class FiniteHorizonProblem:
         lo, hi = self.x_bounds
         self._x_lo_idx = np.flatnonzero(np.isfinite(lo))
         self._x_hi_idx = np.flatnonzero(np.isfinite(hi))
+
+    @classmethod
+    def from_sympy(
+        cls,
+        system: SymbolicSystem,
+        horizon: int,
+        running_cost,
+        terminal_cost=0,
+        constraints=(),
+        *,
+        params: Mapping[str, float] | None = None,
+        cost_alignment: str = "standard",
+    ) -> FiniteHorizonProblem:
+        r"""Build the problem from its formulas: sympy costs and bounds in the plant's symbols.
+
+        Parameters
+        ----------
+        system, horizon
+            As for the constructor.
+        running_cost : sympy expression
+            ``g(x, u) = x'Qx + u'Ru`` in ``system.states`` and ``system.inputs``: a quadratic
+            form (every term of degree two, numeric coefficients, no ``x``-``u`` cross terms).
+            ``Q`` and ``R`` are read off as half its Hessian.
+        terminal_cost : sympy expression, optional
+            ``V_f(x_T) = x'Px`` in the states (``0``: none).
+        constraints : sequence of sympy relations, optional
+            Each ``Abs(v) <= c``, ``v <= c`` or ``v >= c`` with ``v`` a state or an input and
+            ``c`` a number: bounds on every input ``u_0..u_{T-1}`` and on the predicted states
+            ``x_1..x_T``. Several bounds on one side of a variable: the tightest counts.
+        params, cost_alignment
+            As for the constructor.
+
+        Returns
+        -------
+        FiniteHorizonProblem
+            The same problem as the constructor with the weights and bounds read off.
+
+        Examples
+        --------
+        >>> from nlctrl_helpers.course.nb02_optimisation_mpc.discrete_plants import inverted_pendulum
+        >>> pend = inverted_pendulum()
+        >>> theta, omega = pend.states
+        >>> (u,) = pend.inputs
+        >>> prob = FiniteHorizonProblem.from_sympy(
+        ...     pend, 20, theta**2 + omega**2 / 10 + u**2 / 10, 0, [sp.Abs(u) <= 3, omega >= -1]
+        ... )
+        >>> prob.Q.tolist(), prob.R.tolist(), prob.u_bounds[1].tolist(), prob.x_bounds[0].tolist()
+        ([[1.0, 0.0], [0.0, 0.1]], [[0.1]], [3.0], [-inf, -1.0])
+        >>> FiniteHorizonProblem.from_sympy(pend, 20, theta**2 + u)
+        Traceback (most recent call last):
+        ...
+        ValueError: running_cost must be a quadratic form x'Qx + u'Ru (every term of degree 2), got theta**2 + u
+        """  # noqa: E501
+        if not isinstance(system, SymbolicSystem):
+            raise ValueError(f"system must be a SymbolicSystem, got {type(system).__name__}")
+        states, inputs = list(system.states), list(system.inputs)
+        n = len(states)
+        H = _quadratic_form(running_cost, states + inputs, "running_cost", "x'Qx + u'Ru")
+        if np.any(H[:n, n:] != 0):
+            raise ValueError(
+                "running_cost must not couple states and inputs (no x'Su cross terms), got "
+                f"{sp.sympify(running_cost)}"
+            )
+        P = _quadratic_form(terminal_cost, states, "terminal_cost", "x'Px")
+        u_bounds, x_bounds = _bounds_from_relations(constraints, states, inputs)
+        return cls(
+            system,
+            horizon,
+            Q=H[:n, :n],
+            R=H[n:, n:],
+            P=P if P.any() else None,
+            u_bounds=u_bounds,
+            x_bounds=x_bounds,
+            params=params,
+            cost_alignment=cost_alignment,
+        )
 
     def __repr__(self) -> str:
         return (
@@ -887,3 +964,73 @@ def verify_optimality(
         passed=passed,
         message="; ".join(parts),
     )
+
+
+def _quadratic_form(expr, variables, name: str, form: str) -> np.ndarray:
+    """Symmetric ``W`` with ``expr = v'Wv`` (``v = variables``); ``ValueError`` naming ``name``."""
+    try:
+        expr = sp.sympify(expr)
+    except (sp.SympifyError, TypeError) as exc:
+        raise ValueError(f"{name} must be a sympy expression, got {expr!r}") from exc
+    if not isinstance(expr, sp.Expr):
+        raise ValueError(f"{name} must be a sympy expression, got {expr!r}")
+    extra = expr.free_symbols - set(variables)
+    if extra:
+        raise ValueError(
+            f"{name} may use only {[str(v) for v in variables]} (numeric weights), got "
+            f"{sorted(map(str, extra))}"
+        )
+    k = len(variables)
+    if expr == 0:
+        return np.zeros((k, k))
+    poly = sp.Poly(sp.expand(expr), *variables) if expr.is_polynomial(*variables) else None
+    if poly is None or any(sum(m) != 2 for m in poly.monoms()):
+        raise ValueError(
+            f"{name} must be a quadratic form {form} (every term of degree 2), got {expr}"
+        )
+    return np.array(sp.hessian(expr, variables) / 2, dtype=float)
+
+
+def _bounds_from_relations(constraints, states, inputs):
+    """``(u_bounds, x_bounds)`` from relations ``Abs(v) <= c``, ``v <= c``, ``v >= c``."""
+    index = {v: ("u", i) for i, v in enumerate(inputs)} | {
+        v: ("x", i) for i, v in enumerate(states)
+    }
+    lo = {"u": np.full(len(inputs), -np.inf), "x": np.full(len(states), -np.inf)}
+    hi = {"u": np.full(len(inputs), np.inf), "x": np.full(len(states), np.inf)}
+    if isinstance(constraints, sp.Basic):
+        constraints = [constraints]
+    for j, rel in enumerate(constraints):
+        what = f"constraints[{j}]"
+        if rel is sp.true or rel is sp.false or isinstance(rel, bool):
+            raise ValueError(
+                f"{what} is already {rel} (sympy decided it without the variable); write it as "
+                "v <= c, v >= c or Abs(v) <= c with c a number that makes sense for v"
+            )
+        if not isinstance(rel, sp.LessThan | sp.GreaterThan):
+            raise ValueError(
+                f"{what} must be a relation v <= c, v >= c or Abs(v) <= c, got {rel!r}"
+            )
+        small, big = rel.lts, rel.gts
+        number = {e: bool(e.is_number and e.is_extended_real) for e in (small, big)}
+        if isinstance(small, sp.Abs) and small.args[0] in index and number[big]:
+            var, low, high = small.args[0], -big, big
+        elif small in index and number[big]:
+            var, low, high = small, -sp.oo, big
+        elif big in index and number[small]:
+            var, low, high = big, small, sp.oo
+        else:
+            raise ValueError(
+                f"{what} must bound one state or input by a number (v <= c, v >= c or "
+                f"Abs(v) <= c), got {rel}"
+            )
+        kind, i = index[var]
+        lo[kind][i] = max(lo[kind][i], float(low))
+        hi[kind][i] = min(hi[kind][i], float(high))
+    for var, (kind, i) in index.items():
+        if not lo[kind][i] <= hi[kind][i]:
+            raise ValueError(
+                f"constraints leave no feasible value of {var}: "
+                f"{lo[kind][i]:g} <= {var} <= {hi[kind][i]:g}"
+            )
+    return (lo["u"], hi["u"]), (lo["x"], hi["x"])
