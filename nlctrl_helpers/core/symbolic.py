@@ -764,17 +764,17 @@ class CoordinateChange:
             ("inverse(g(old)) != old", self.eliminate, self.inverse, self.forward),
         )
         for label, targets, there, back in trips:
-            # entries that the cheap targeted simplification already reduces to 0 are proved;
-            # only the others go to check_identity (whose general simplify takes seconds)
-            left = [
-                (there[k].xreplace(back), k)
-                for k in targets
-                if _targeted_simplify(there[k].xreplace(back) - k) != 0
-            ]
+            # differences that the cheap targeted simplification already reduces to 0 are
+            # proved; only the others go, once each, to check_identity (whose general
+            # simplify takes seconds; polar coordinates leave atan2(r sin a, r cos a) - a twice)
+            left = []
+            for k in targets:
+                diff = _targeted_simplify(there[k].xreplace(back) - k)
+                if diff != 0 and diff not in left:
+                    left.append(diff)
             if not left:
                 continue
-            trip, target = sp.Matrix([a for a, _ in left]), sp.Matrix([k for _, k in left])
-            res = check_identity(trip, target, timeout=self.timeout)
+            res = check_identity(sp.Matrix(left), sp.zeros(len(left), 1), timeout=self.timeout)
             if not res.holds:
                 raise ValueError(f"inverse does not invert new_coords: {label}: {res}")
 

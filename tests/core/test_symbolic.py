@@ -205,26 +205,13 @@ def test_polar_coordinates_with_given_inverse():
         {z1: sp.sqrt(xc**2 + yc**2), z2: sp.atan2(yc, xc), z3: sp.atan2(yc, xc) - th},
         inverse={xc: z1 * sp.cos(z2), yc: z1 * sp.sin(z2), th: z2 - z3},
     )
-    states, rhs = cc.transform_field([u1 * sp.cos(th), u1 * sp.sin(th), ut], (xc, yc, th))
+    field = ([u1 * sp.cos(th), u1 * sp.sin(th), ut], (xc, yc, th))
+    states, rhs = cc.transform_field(*field)
     assert states == (z1, z2, z3)
     expected = sp.Matrix([u1 * sp.cos(z3), -u1 * sp.sin(z3) / z1, -u1 * sp.sin(z3) / z1 - ut])
-    assert check_identity(rhs, expected).holds
-
-
-def test_transform_field_simplify_modes():
-    xc, yc, th, u1, ut = sp.symbols("x_c y_c theta u_1 u_t", real=True)
-    z1 = sp.Symbol("z1", positive=True)
-    z2, z3 = sp.symbols("z2 z3", real=True)
-    cc = CoordinateChange(
-        {z1: sp.sqrt(xc**2 + yc**2), z2: sp.atan2(yc, xc), z3: sp.atan2(yc, xc) - th},
-        inverse={xc: z1 * sp.cos(z2), yc: z1 * sp.sin(z2), th: z2 - z3},
-    )
-    field = ([u1 * sp.cos(th), u1 * sp.sin(th), ut], (xc, yc, th))
-    _, targeted = cc.transform_field(*field)
-    # the targeted simplification reaches the short form itself (no general simplify)
-    assert targeted == sp.Matrix(
-        [u1 * sp.cos(z3), -u1 * sp.sin(z3) / z1, -u1 * sp.sin(z3) / z1 - ut]
-    )
+    # the default targeted simplification reaches the short form itself (no general simplify)
+    assert rhs == expected
+    targeted = rhs
     _, raw = cc.transform_field(*field, simplify=False)
     assert raw != targeted and raw[1].has(sp.sin(z2))  # substituted, not simplified
     assert check_identity(raw, targeted).holds
