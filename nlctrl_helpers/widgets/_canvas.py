@@ -13,8 +13,9 @@ The result reaches the browser through one of two displays:
     figure (no pyplot, so nothing piles up in pyplot's figure list).
     ``canvas.blit()`` makes the canvas send a *diff* frame (only the changed
     pixels, a small PNG) once the front end is connected; a full draw sends a
-    frame by itself. The frames are encoded with zlib level 1 instead of 6,
-    about twice as fast (the PNG is ~1.5x larger, still tens of kB).
+    frame by itself. Only public API of ipympl and matplotlib's WebAgg
+    protocol is used (``manager.resize``, ``manager.handle_json``,
+    ``canvas.on_msg``), so a new ipympl release cannot break a private hook.
 ``ImageDisplay``
     An :class:`ipywidgets.Image` whose PNG bytes are replaced; works wherever
     ipywidgets render (Colab, static export) but sends the whole image.
@@ -23,7 +24,6 @@ The result reaches the browser through one of two displays:
 from __future__ import annotations
 
 import asyncio
-import functools
 import importlib.util
 import io
 import os
@@ -199,70 +199,6 @@ class ImageDisplay:
         self.widget.close()
 
 
-@functools.cache
-def _fast_diff_canvas():
-    """Return a subclass of ipympl's Canvas that encodes frames with zlib level 1."""
-    from ipympl.backend_nbagg import Canvas
-
-    class FastDiffCanvas(Canvas):
-        """The ipympl canvas widget; frames are encoded faster, the protocol is unchanged.
-
-        As in matplotlib's WebAgg ``get_diff_image``: a full frame when forced,
-        resized or transparent, else only the changed pixels (the rest
-        transparent, composited over the previous frame by the browser).
-        """
-
-        _NEEDS = ("_png_is_old", "_force_full", "_last_buff", "set_image_mode", "get_renderer")
-
-        def _handle_message(self, object, content, buffers):
-            super()._handle_message(object, content, buffers)
-            if content.get("type") in ("initialized", "refresh", "resize"):
-                # The browser view resizes its canvas asynchronously after these messages
-                # and then repaints from the last image it received, which may be a diff
-                # (changed pixels only). Send a full frame now and again shortly after,
-                # so the view always ends on a full frame.
-                self._send_full_frame()
-                try:
-                    loop = asyncio.get_running_loop()
-                except RuntimeError:
-                    loop = None
-                if loop is not None:
-                    loop.call_later(0.3, self._send_full_frame)
-                    loop.call_later(1.0, self._send_full_frame)
-
-        def _send_full_frame(self):
-            try:
-                self._force_full = True
-                self._png_is_old = True
-                self.manager.refresh_all()
-            except Exception:  # noqa: BLE001 - a closed canvas: nothing to repaint
-                pass
-
-        def get_diff_image(self):
-            if not all(hasattr(self, name) for name in self._NEEDS):
-                return super().get_diff_image()
-            if not self._png_is_old:
-                return None
-            pixels = np.asarray(self.get_renderer().buffer_rgba())
-            buff = pixels.view(np.uint32).squeeze(2)
-            if (
-                self._force_full
-                or buff.shape != self._last_buff.shape
-                or (pixels[..., 3] != 255).any()
-            ):
-                self.set_image_mode("full")
-                output = buff
-            else:
-                self.set_image_mode("diff")
-                output = np.where(buff != self._last_buff, buff, 0)
-            self._last_buff = buff.copy()
-            self._force_full = False
-            self._png_is_old = False
-            return _encode_png(output.view(np.uint8).reshape((*output.shape, 4)))
-
-    return FastDiffCanvas
-
-
 class IpymplDisplay:
     """Show a figure in ipympl's canvas widget, sending diff frames on blit.
 
@@ -277,11 +213,16 @@ class IpymplDisplay:
     name = "ipympl"
     _count = 0
 
+    #: front-end messages after which the view sizes its canvas and repaints
+    REPAINT_AFTER = ("initialized", "refresh", "resize")
+    #: seconds after such a message at which a full frame is requested again
+    REPAINT_DELAYS = (0.3, 1.0)
+
     def __init__(self, fig: Figure):
-        from ipympl.backend_nbagg import FigureManager
+        from ipympl.backend_nbagg import Canvas, FigureManager
 
         self.fig = fig
-        canvas = _fast_diff_canvas()(fig)
+        canvas = Canvas(fig)
         IpymplDisplay._count += 1
         # A manager is needed for frames to be sent; it is not registered with pyplot.
         # ipympl's Toolbar (created by the manager) trips a traitlets deprecation
@@ -292,11 +233,40 @@ class IpymplDisplay:
         canvas.header_visible = False
         canvas.footer_visible = False
         canvas.toolbar_position = "right"
-        # ipympl sets the view size in Canvas._repr_mimebundle_, which never runs for a
-        # canvas inside a box: without this the browser shows a 0 x 0 canvas.
-        canvas._size = tuple(float(v) for v in canvas.get_width_height())
+        # The browser view takes its size from the canvas's "resize" event, which ipympl
+        # sends from Canvas._repr_mimebundle_; that never runs for a canvas inside a box,
+        # so send it here (without it the browser shows a 0 x 0 canvas).
+        self.manager.resize(*fig.bbox.size)
+        canvas.on_msg(self._on_front_end_message)
         self.widget = canvas
         self.frames = 0
+        self.repaints = 0
+
+    def _on_front_end_message(self, _widget, content, _buffers) -> None:
+        # The browser view sizes its canvas asynchronously after these messages and then
+        # repaints from the last frame it received, which may be a diff (changed pixels
+        # only): a figure without axes. Ask for a full frame now and again shortly after,
+        # so the view always ends on one.
+        if not isinstance(content, dict) or content.get("type") not in self.REPAINT_AFTER:
+            return
+        self.request_full_frame()
+        try:
+            loop = asyncio.get_running_loop()
+        except RuntimeError:
+            return
+        for delay in self.REPAINT_DELAYS:
+            loop.call_later(delay, self.request_full_frame)
+
+    def request_full_frame(self) -> None:
+        """Make the next frame a full one, as the browser's own "refresh" message does.
+
+        matplotlib's WebAgg protocol: ``refresh`` marks the next frame full and asks the
+        front end for a draw; its reply draws and sends that full frame.
+        """
+        if self.widget.comm is None:  # closed: nothing to repaint
+            return
+        self.repaints += 1
+        self.manager.handle_json({"type": "refresh"})
 
     def present(self, full: bool) -> None:
         """Send a frame; a full draw already sent one by itself."""

@@ -310,6 +310,13 @@ def test_image_fallback_sends_changed_png():
     assert 0 < changed.mean() < 0.5  # only the curve moved
 
 
+def front_end_says(canvas, content):
+    """Deliver a custom message as if the browser view had sent it (through ipywidgets)."""
+    canvas._handle_msg(
+        {"content": {"data": {"method": "custom", "content": content}}, "buffers": []}
+    )
+
+
 def test_ipympl_canvas_gets_diff_frames():
     pytest.importorskip("ipympl")
     from ipympl.backend_nbagg import Canvas
@@ -319,26 +326,28 @@ def test_ipympl_canvas_gets_diff_frames():
     canvas = panel.fig.canvas
     assert isinstance(canvas, Canvas) and canvas in list(_all_widgets(panel.widget))
     assert Gcf.get_num_fig_managers() == n_before  # not registered with pyplot
-    # the browser view is sized from _size; inside a box nobody else sets it
+    # the browser view is sized from the resize event; inside a box nobody else sends it
     assert tuple(canvas._size) == (800.0, 350.0)
     sent = []
     canvas.send_binary = sent.append  # what would go to the browser
-    canvas.syncing_data_url = False  # as after the front end said "initialized"
+    front_end_says(canvas, {"type": "initialized"})
+    front_end_says(canvas, {"type": "draw"})  # the view's reply to the requested draw
+    assert canvas._current_image_mode == "full"
     panel.set(w=4.0)
     np.testing.assert_allclose(panel.artists.get_ydata(), np.sin(4.0 * T))
-    assert len(sent) == 1
     assert canvas._current_image_mode == "diff"
-    frame = pixels(sent[0])
+    frame = pixels(sent[-1])
     assert frame.shape[:2] == canvas.get_renderer().buffer_rgba().shape[:2]
     assert (frame[..., 3] == 0).mean() > 0.5  # unchanged pixels are left out
     shown = np.asarray(canvas.get_renderer().buffer_rgba())
     changed = frame[..., 3] > 0
     np.testing.assert_array_equal(frame[changed], shown[changed])
 
-    canvas._force_full = True  # e.g. the browser asked for a refresh
+    front_end_says(canvas, {"type": "refresh"})  # e.g. the browser asked for a refresh
     panel.set(w=5.0)
     assert canvas._current_image_mode == "full"
     np.testing.assert_array_equal(pixels(sent[-1]), np.asarray(canvas.get_renderer().buffer_rgba()))
+    panel.close()
 
 
 def test_repr_mimebundle_has_widget_and_png():
@@ -548,10 +557,7 @@ def test_panel_with_simulation_and_phase_portrait():
 def test_ipympl_view_initialisation_gets_a_full_frame():
     # the browser view repaints from the last image it got after sizing its canvas; a diff
     # frame (changed pixels only) there would leave a figure without axes: send full ones
-    import numpy as np
-
-    from nlctrl_helpers.widgets.panels import Panel
-
+    pytest.importorskip("ipympl")
     t = np.linspace(0, 1, 20)
     panel = Panel(
         {"a": (1.0, 0.0, 2.0)},
@@ -560,9 +566,37 @@ def test_ipympl_view_initialisation_gets_a_full_frame():
         backend="ipympl",
     )
     canvas = panel.fig.canvas
-    sent = []
-    canvas.send_binary = lambda data: sent.append(canvas._current_image_mode)
-    panel.set(a=1.5)
-    canvas._handle_message(canvas, {"type": "initialized"}, [])
-    assert sent and sent[-1] == "full"
+    sent, events = [], []
+    canvas.send_binary = lambda data: sent.append((canvas._current_image_mode, pixels(data)))
+    canvas.send_event = lambda name, **kw: events.append(name)
+    front_end_says(canvas, {"type": "initialized"})
+    panel.set(a=1.2)  # the first frame after the view connected is full
+    assert sent[-1][0] == "full"
+    panel.set(a=1.5)  # then diff frames
+    assert sent[-1][0] == "diff"
+    assert (sent[-1][1][..., 3] == 0).any()  # transparent where nothing changed
+    front_end_says(canvas, {"type": "resize", "width": 800, "height": 350})
+    assert "draw" in events  # the repaint asked the view for a draw
+    front_end_says(canvas, {"type": "draw"})  # the view's reply
+    mode, frame = sent[-1]
+    assert mode == "full"
+    np.testing.assert_array_equal(frame, np.asarray(canvas.get_renderer().buffer_rgba()))
+    assert (frame[..., 3] == 255).all()  # axes, ticks and the line: every pixel painted
+
+
+def test_ipympl_repaint_is_repeated_on_the_event_loop():
+    pytest.importorskip("ipympl")
+    panel = sine_panel(backend="ipympl")
+    display = panel._display
+
+    async def scenario():
+        front_end_says(panel.fig.canvas, {"type": "initialized"})
+        first = display.repaints
+        await asyncio.sleep(max(display.REPAINT_DELAYS) + 0.2)
+        return first, display.repaints
+
+    first, last = asyncio.run(scenario())
+    assert first == 1 and last == 1 + len(display.REPAINT_DELAYS)
     panel.close()
+    display.request_full_frame()  # closed: does nothing, raises nothing
+    assert display.repaints == last
