@@ -6,6 +6,7 @@ the allowed range, so a student sees at once what to change.
 
 from __future__ import annotations
 
+import math
 import numbers
 
 import numpy as np
@@ -118,7 +119,8 @@ def parameter_range(name, default, low, high, step=None, *, step_within_range=Fa
     """Check a slider parameter: return finite ``(default, low, high, step)``.
 
     ``low < high``, ``default`` in ``[low, high]``, ``step > 0`` (at most ``high - low``
-    with ``step_within_range``); ``step=None`` means 1/100 of the range. Used by
+    with ``step_within_range``); ``step=None`` means 1/100 of the range, or, when ``default`` is
+    not on that grid, the largest power of ten below it whose grid holds ``default``. Used by
     :class:`~nlctrl_helpers.core.systems.Parameter` and the panels' tuple parameters.
 
     Examples
@@ -135,7 +137,7 @@ def parameter_range(name, default, low, high, step=None, *, step_within_range=Fa
     if not low < high:
         raise ValueError(f"parameter {name}: low ({low:g}) must be < high ({high:g})")
     default = finite_scalar(default, f"default of parameter {name}", low=low, high=high)
-    step = (high - low) / 100 if step is None else step
+    step = _default_step(default, low, high) if step is None else step
     step = finite_scalar(
         step,
         f"step of parameter {name}",
@@ -144,6 +146,60 @@ def parameter_range(name, default, low, high, step=None, *, step_within_range=Fa
         low_open=True,
     )
     return default, low, high, step
+
+
+def _default_step(default: float, low: float, high: float) -> float:
+    step = (high - low) / 100
+    if abs(default - low - round((default - low) / step) * step) <= step * 1e-9:
+        return step
+    nice = 10.0 ** math.floor(math.log10(step))
+    for _ in range(12):
+        if abs(default - low - round((default - low) / nice) * nice) <= nice * 1e-9:
+            return nice
+        nice /= 10
+    return step
+
+
+def on_grid(value, name: str, low: float, step: float) -> float:
+    """Return the slider grid point ``low + k * step`` that ``value`` lies on.
+
+    A slider only shows values of its grid: a value off it is moved by the browser
+    (and sent back), so it is refused. The check allows ``step * 1e-9`` of rounding,
+    and the returned point is rounded to the decimals of ``low`` and ``step``, so
+    ``on_grid(0.1, "r", 0.01, 0.01)`` gives ``0.1``, not ``0.09999999999999999``.
+
+    Examples
+    --------
+    >>> on_grid(0.1, "r", 0.01, 0.01)
+    0.1
+    >>> on_grid(7.4, "eta0", 0.5, 0.5)
+    Traceback (most recent call last):
+    ...
+    ValueError: eta0 = 7.4 is not on its slider grid 0.5 + k * 0.5; nearest grid points: 7 and 7.5
+    """
+    value, low, step = float(value), float(low), float(step)
+    k = round((value - low) / step)
+    point = low + k * step
+    digits = max(_decimals(low), _decimals(step))
+    if digits is not None:
+        point = round(point, digits)
+    if abs(value - point) > step * 1e-9:
+        below = math.floor((value - low) / step)
+        around = [low + j * step for j in (below, below + 1)]
+        if digits is not None:
+            around = [round(p, digits) for p in around]
+        raise ValueError(
+            f"{name} = {value:g} is not on its slider grid {low:g} + k * {step:g}; "
+            f"nearest grid points: {around[0]:g} and {around[1]:g}"
+        )
+    return point
+
+
+def _decimals(x: float) -> int | None:
+    for digits in range(13):
+        if math.isclose(round(x, digits), x, rel_tol=1e-12, abs_tol=1e-15):
+            return digits
+    return None
 
 
 def positive(value, name: str) -> float:

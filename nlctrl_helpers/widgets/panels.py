@@ -49,13 +49,13 @@ import html
 import math
 import time
 from collections.abc import Callable, Mapping, Sequence
-from contextlib import contextmanager
+from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass
 
 import ipywidgets as widgets
 from matplotlib.figure import Figure
 
-from nlctrl_helpers.core._validate import finite_scalar, parameter_range
+from nlctrl_helpers.core._validate import finite_scalar, on_grid, parameter_range
 from nlctrl_helpers.widgets._artist_state import data_problem, flatten_artists, restore, snapshot
 from nlctrl_helpers.widgets._canvas import Blitter, make_display, png_bytes, resolve_backend
 from nlctrl_helpers.widgets._coalesce import Coalescer
@@ -101,6 +101,7 @@ def _slider_spec(name, meta) -> _Slider:
     default, low, high, step = parameter_range(
         name, default, low, high, step, step_within_range=True
     )
+    default = on_grid(default, f"default of parameter {name}", low, step)
     return _Slider(str(name), default, low, high, step, description or "", unit or "")
 
 
@@ -124,12 +125,86 @@ def _decimals(step: float) -> int:
     return 6
 
 
+#: seconds during which the browser may still send a value it had before a ``set``
+ECHO_WINDOW = 2.0
+
+
+class _EchoGuard:
+    """Drop values that the browser sends back from before a programmatic ``set``.
+
+    When the kernel sets a control while the page still holds (or is sending) the
+    previous value, that older value may arrive afterwards and would overwrite the
+    newer one. After ``Panel.set`` changes a control, an incoming value equal to the
+    replaced one is dropped for :data:`ECHO_WINDOW` seconds, or until the page sends
+    the new value; the kernel's value is then sent again so the page shows it.
+    """
+
+    def __init__(self, clock=time.monotonic):
+        self.clock = clock
+        self._replaced: dict = {}  # control -> (old value, new value, deadline)
+        self.dropped = 0
+
+    def replaced(self, control, old, new) -> None:
+        self._replaced[control] = (old, new, self.clock() + ECHO_WINDOW)
+
+    def stale(self, control, incoming) -> bool:
+        entry = self._replaced.get(control)
+        if entry is None:
+            return False
+        old, new, deadline = entry
+        if self.clock() > deadline or _same(control, incoming, new):
+            del self._replaced[control]  # the page has the new value (or time is up)
+            return False
+        if _same(control, incoming, old):
+            self.dropped += 1
+            return True
+        del self._replaced[control]  # a different value: the user moved it
+        return False
+
+
+def _same(control, a, b) -> bool:
+    if isinstance(control, widgets.FloatSlider):
+        try:
+            return abs(float(a) - float(b)) <= control.step * 1e-9
+        except (TypeError, ValueError):
+            return False
+    return a == b
+
+
+class _Guarded:
+    """Mixin: a control whose incoming (browser) values pass an :class:`_EchoGuard`."""
+
+    echo_guard: _EchoGuard | None = None
+
+    def set_state(self, sync_data):
+        # ipywidgets calls set_state for every state message from the front end
+        guard = self.echo_guard
+        if guard is not None and "value" in sync_data and guard.stale(self, sync_data["value"]):
+            sync_data = {k: v for k, v in sync_data.items() if k != "value"}
+            super().set_state(sync_data)
+            self.send_state("value")  # the page shows the kernel's newer value again
+            return
+        super().set_state(sync_data)
+
+
+class _FloatSlider(_Guarded, widgets.FloatSlider):
+    pass
+
+
+class _Checkbox(_Guarded, widgets.Checkbox):
+    pass
+
+
+class _Dropdown(_Guarded, widgets.Dropdown):
+    pass
+
+
 def _make_choice(name, spec):
     if isinstance(spec, bool):
-        return widgets.Checkbox(value=spec, description=name, indent=False)
+        return _Checkbox(value=spec, description=name, indent=False)
     if isinstance(spec, Mapping | list | tuple) and len(spec) > 0:
         options = dict(spec) if isinstance(spec, Mapping) else list(spec)
-        return widgets.Dropdown(options=options, description=name)
+        return _Dropdown(options=options, description=name)
     raise ValueError(
         f"choice {name!r} must be a bool (checkbox) or a non-empty list/dict of options "
         f"(dropdown), got {spec!r}"
@@ -285,8 +360,10 @@ class Panel:
         self._axes = list(dict.fromkeys(a.axes for a in self._flat if a.axes is not None))
         self._blitter = Blitter(self.fig, self._flat)
 
+        self._echo_guard = _EchoGuard()
         self.controls = self._build_controls(choices)
         self._values = self._read_controls()
+        self._defaults = dict(self._values)
         self._good_values = dict(self._values)
         self._status = ("info", "not computed yet")
         self.status_line = widgets.HTML()
@@ -305,7 +382,7 @@ class Panel:
     def _build_controls(self, choices) -> dict:
         controls = {}
         for spec in self._sliders:
-            slider = widgets.FloatSlider(
+            slider = _FloatSlider(
                 value=spec.default,
                 min=spec.low,
                 max=spec.high,
@@ -325,6 +402,7 @@ class Panel:
             if not isinstance(spec, bool):
                 self._options[name] = list(spec.values() if isinstance(spec, Mapping) else spec)
         for control in controls.values():
+            control.echo_guard = self._echo_guard
             control.observe(self._on_change, names="value")
         return controls
 
@@ -493,8 +571,9 @@ class Panel:
         Parameters
         ----------
         **values
-            ``name=value``; slider values must lie in their range, choices must
-            be one of the options.
+            ``name=value``; slider values must lie in their range (they are
+            moved to the nearest grid point ``low + k * step``, which the page
+            shows), choices must be one of the options.
 
         Raises
         ------
@@ -521,15 +600,50 @@ class Panel:
         except ValueError as exc:
             self._set_status("error", str(exc), "nothing changed")
             raise
-        with self._mute():
-            for name in values:
-                self.controls[name].value = new[name]
+        self._write_controls({name: new[name] for name in values})
         self._values = new
         if self.live:
             self._coalescer.submit(dict(new))
             self._coalescer.flush()
         else:
             self._set_status("info", "parameters changed: press Run to compute")
+
+    def _write_controls(self, values: Mapping) -> None:
+        """Send ``values`` to the controls as one batch, exactly as the kernel has them.
+
+        Each control's state goes out in one message (``hold_sync``); a control whose
+        value does not change is sent again anyway, so a page that missed an update
+        ends on the kernel's value. Older values the page sends back afterwards are
+        dropped (see :class:`_EchoGuard`).
+        """
+        changed = {
+            n: v
+            for n, v in values.items()
+            if not _same(self.controls[n], self.controls[n].value, v)
+        }
+        unchanged = [self.controls[n] for n in values if n not in changed]
+        with self._mute(), ExitStack() as batch:
+            for name in changed:
+                batch.enter_context(self.controls[name].hold_sync())
+            for name, value in changed.items():
+                control = self.controls[name]
+                self._echo_guard.replaced(control, control.value, value)
+                control.value = value
+        for control in unchanged:
+            control.send_state("value")
+
+    def reset(self) -> None:
+        """Put every control back to its default and update (like :meth:`set`).
+
+        Examples
+        --------
+        >>> panel = Panel({"a": (1.0, 0.0, 2.0)},
+        ...               lambda fig: fig.add_subplot().plot([0, 1], [0, 1])[0],
+        ...               lambda v, line: line.set_ydata([0, v["a"]]), backend="image")
+        >>> panel.set(a=2.0); panel.reset(); panel.values
+        {'a': 1.0}
+        """
+        self.set(**self._defaults)
 
     def _check(self, name: str, value):
         if name not in self.controls:
@@ -538,7 +652,10 @@ class Panel:
             )
         control = self.controls[name]
         if isinstance(control, widgets.FloatSlider):
-            return finite_scalar(value, name, low=control.min, high=control.max)
+            value = finite_scalar(value, name, low=control.min, high=control.max)
+            # the page shows only grid points: send the nearest, exactly as stored here
+            k = round((value - control.min) / control.step)
+            return on_grid(control.min + k * control.step, name, control.min, control.step)
         if isinstance(control, widgets.Checkbox):
             if not isinstance(value, bool):
                 raise ValueError(f"{name} must be True or False, got {value!r}")

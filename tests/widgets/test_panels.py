@@ -83,7 +83,7 @@ def test_sliders_follow_parameter_metadata():
     w, a = panel.controls["w"], panel.controls["a"]
     assert isinstance(w, widgets.FloatSlider) and w.continuous_update
     assert (w.value, w.min, w.max, w.step, w.description) == (1.0, 0.5, 10.0, 0.5, "w")
-    assert a.step == pytest.approx(0.019)  # 1/100 of the range by default
+    assert a.step == pytest.approx(0.01)  # 1/100 of the range (0.019) holds no default 1.0
     assert panel.values == {"w": 1.0, "a": 1.0}
     assert panel.ok and panel.status == "ok"
     assert panel.update_count == 1  # computed once with the defaults
@@ -600,3 +600,68 @@ def test_ipympl_repaint_is_repeated_on_the_event_loop():
     panel.close()
     display.request_full_frame()  # closed: does nothing, raises nothing
     assert display.repaints == last
+
+
+def browser_sends(control, value):
+    """An incoming state message from the page, as ipywidgets delivers it."""
+    control.set_state({"value": value})
+
+
+def test_defaults_off_the_slider_grid_are_refused_and_float_grid_points_snap():
+    with pytest.raises(ValueError, match=r"default of parameter eta0 = 7.4 is not on its slider"):
+        Panel({"eta0": (7.4, -15.0, 15.0, 0.3)}, sine_setup, sine_update, backend="image")
+    panel = Panel({"r": (0.1, 0.01, 1.0, 0.01)}, sine_setup, lambda v, line: None, backend="image")
+    assert panel.values["r"] == 0.1  # 0.01 + 9 * 0.01 would be 0.09999999999999999
+    panel.set(r=0.37000000001)
+    assert panel.values["r"] == 0.37 and panel.controls["r"].value == 0.37
+    panel.set(r=0.374)  # off the grid: the page would move it, so the kernel does first
+    assert panel.values["r"] == 0.37
+
+
+def test_multi_slider_set_is_one_batch_and_reaches_the_page():
+    panel = sine_panel()
+    sent = []
+    for name, control in panel.controls.items():
+        control.send_state = lambda key=None, name=name: sent.append((name, key))
+    panel.set(w=4.0, a=1.0)  # a unchanged: sent again anyway
+    assert len(sent) == 2  # one message per control
+    assert dict(sent) == {"w": {"value"}, "a": "value"}
+    assert panel.values == {"w": 4.0, "a": 1.0}
+    assert [panel.controls[n].value for n in ("w", "a")] == [4.0, 1.0]
+
+
+def test_browser_echo_of_an_older_value_never_overwrites_a_set():
+    panel = sine_panel()
+    count = panel.update_count
+    panel.set(w=5.0, a=1.5)
+    browser_sends(panel.controls["w"], 1.0)  # the page still had the old value
+    assert panel.values == {"w": 5.0, "a": 1.5}
+    assert panel.controls["w"].value == 5.0 and panel.update_count == count + 1
+    browser_sends(panel.controls["w"], 5.0)  # the page confirms the new value
+    browser_sends(panel.controls["w"], 1.0)  # now a real move by the user
+    assert panel.values["w"] == 1.0 and panel.update_count == count + 2
+
+
+def test_reset_returns_every_control_and_drops_the_echo():
+    panel = Panel(
+        {"x0": (0.0, -3.0, 3.0, 0.5)}, sine_setup, lambda v, line: None,
+        choices={"mode": ["a", "b"], "show": False}, backend="image",
+    )  # fmt: skip
+    panel.set(x0=2.0, mode="b", show=True)
+    panel.reset()
+    assert panel.values == {"x0": 0.0, "mode": "a", "show": False}
+    browser_sends(panel.controls["x0"], 2.0)  # the page brings x0=2 back
+    browser_sends(panel.controls["mode"], "b")
+    assert panel.values == {"x0": 0.0, "mode": "a", "show": False}
+
+
+def test_echo_guard_expires():
+    from nlctrl_helpers.widgets import panels
+
+    panel = sine_panel()
+    now = [0.0]
+    panel._echo_guard.clock = lambda: now[0]
+    panel.set(w=5.0)
+    now[0] = panels.ECHO_WINDOW + 1.0
+    browser_sends(panel.controls["w"], 1.0)  # a user move, much later
+    assert panel.values["w"] == 1.0

@@ -112,10 +112,8 @@ def response_panel(
         if len(x0_ranges) != len(names):
             raise ValueError(f"x0_ranges must give one (low, high) per state ({len(names)})")
         for name, value, (low, high) in zip(names, x0, x0_ranges, strict=True):
-            step = (high - low) / 100
-            sliders.append(
-                Parameter(f"{name}0", float(value), low, high, step=step, description="x(0)")
-            )
+            # default step: 1/100 of the range, finer when x(0) is off that grid
+            sliders.append(Parameter(f"{name}0", float(value), low, high, description="x(0)"))
             ic_names.append(f"{name}0")
     gain_names = [p.name for p in cl.params]
     homes = [None] * 3 if ylims is None else list(ylims)
