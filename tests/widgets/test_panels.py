@@ -622,10 +622,13 @@ def test_multi_slider_set_is_one_batch_and_reaches_the_page():
     panel = sine_panel()
     sent = []
     for name, control in panel.controls.items():
-        control.send_state = lambda key=None, name=name: sent.append((name, key))
+        # record the value each control holds when its state goes out
+        control.send_state = lambda key=None, c=control, name=name: sent.append(
+            (name, "value" if key == "value" else "held", c.value)
+        )
     panel.set(w=4.0, a=1.0)  # a unchanged: sent again anyway
-    assert len(sent) == 2  # one message per control
-    assert dict(sent) == {"w": {"value"}, "a": "value"}
+    # one message per control: w's when its hold_sync ends (all values set), a's explicit
+    assert sorted(sent) == [("a", "value", 1.0), ("w", "held", 4.0)]
     assert panel.values == {"w": 4.0, "a": 1.0}
     assert [panel.controls[n].value for n in ("w", "a")] == [4.0, 1.0]
 
