@@ -20,6 +20,11 @@ How it stays fast and robust:
   (a pause as long as the computation took), new values only replace the
   waiting ones and a timer on the kernel's event loop computes the newest
   values once. Stale values are never computed.
+* **Kernel and page agree.** ``set``/``reset`` send each changed control in one
+  message (``hold_sync``) and re-send unchanged ones; a value the page sends back
+  from before the ``set`` is dropped (see ``_EchoGuard``). Slider defaults must lie
+  on the grid ``low + k * step`` (the page shows nothing else); ``set`` moves a
+  value to the nearest grid point, stored exactly as the page shows it.
 * **Failures keep the last good plot.** An exception in ``update``, infinite
   data, or a returned result whose ``.status`` is not ``"ok"`` (e.g. a
   :class:`~nlctrl_helpers.core.simulation.Trajectory` that escaped) restores the
