@@ -91,23 +91,35 @@ def _title(nb, fallback: str) -> str:
 
 
 def errata_markdown() -> str:
-    """Return the errata page as Markdown (the table of :mod:`nlctrl_helpers.errata`).
+    """Return the errata page as Markdown: the errata table, then the "beyond the notes" table.
 
     Examples
     --------
     >>> errata_markdown().startswith("# Errata of the course notes")
     True
     """
-    from .errata import all_errata, errata_table
+    from .errata import errata, errata_table
 
-    n = len(all_errata())
+    n_err, n_beyond = len(errata("erratum")), len(errata("beyond"))
     return (
         "# Errata of the course notes\n\n"
-        f"The course notes contain mistakes. These {n} are the ones the notebooks rely on; each "
-        "correction is proved by the unit test named in the last column (in `tests/`), and the "
-        "notebook of that section shows it in an Erratum box with an assert cell.\n\n"
+        f"This page has **{n_err} errata** and **{n_beyond} notes on going beyond the notes**, "
+        "in two separate tables.\n\n"
+        "* An **erratum** is a place where the notes are wrong: a false equation, sign or "
+        "index, or a claim their argument does not give. Its unit test (last column, in "
+        "`tests/`) states the printed claim and the correction as code and shows, on a "
+        "concrete case, the printed one false and the corrected one true; the notebook of "
+        "that section shows it in an orange Erratum box with an assert cell.\n"
+        "* A **beyond the notes** row is *not* an error: the notes are right but stop short "
+        "(for example they prove stability, and convergence needs LaSalle). The notebooks "
+        "show these in blue \"Beyond the notes\" boxes.\n\n"
+        "Every row ends with its verdict: the one-line reason it is of its kind.\n\n"
         "This file is generated: `python -m nlctrl_helpers errata > errata.md` "
-        "(a test checks it is up to date).\n\n" + errata_table() + "\n"
+        "(a test checks it is up to date).\n\n"
+        f"## Errata ({n_err})\n\n" + errata_table(kind="erratum") + "\n\n"
+        f"## Beyond the notes ({n_beyond}): the notes are right here\n\n"
+        + errata_table(kind="beyond")
+        + "\n"
     )
 
 

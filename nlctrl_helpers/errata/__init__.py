@@ -1,12 +1,22 @@
-"""The errata of the course notes: one table, each row proved by a unit test.
+"""The errata of the course notes, and where the notebooks go beyond them.
 
 Rows live in one small module per notes section (``section3.py``, ...), each
-defining ``ERRATA``: a list of :class:`Erratum`. Every row names the test
-that proves its correction (``tests/test_errata_*.py::test_erratum_<slug>``);
-a meta-test checks that each such test exists.
+defining ``ERRATA``: a list of :class:`Erratum`. A row is of one of two kinds:
 
-Notebooks show a row with :func:`show_erratum`; a lecturer prints the whole list
-with :func:`errata_table` (Markdown) or reads the rendered errata page.
+* ``kind="erratum"``: the notes are *wrong* (a false equation, sign, index, or a
+  claim their argument does not give). Its test
+  (``tests/test_errata_*.py::test_erratum_<slug>``) states the printed claim and
+  the corrected one as two callables and shows the printed one false and the
+  corrected one true on a concrete case; a meta-test swaps them for every row.
+* ``kind="beyond"``: the notes are right but stop short (e.g. stability is
+  proved; convergence needs LaSalle). Its test (``test_beyond_<slug>``) checks
+  that the notes' statement holds and proves the further result.
+
+Every row carries a one-line ``verdict``: why it is of its kind.
+
+Notebooks show a row with :func:`show_erratum` (an "Erratum" or a "Beyond the
+notes" box); a lecturer prints the lists with :func:`errata_table` (Markdown) or
+reads the rendered errata page.
 
 Examples
 --------
@@ -25,7 +35,15 @@ import pkgutil
 from dataclasses import dataclass
 from functools import cache
 
-__all__ = ["Erratum", "all_errata", "get", "for_section", "show_erratum", "errata_table"]
+__all__ = [
+    "Erratum",
+    "all_errata",
+    "errata",
+    "get",
+    "for_section",
+    "show_erratum",
+    "errata_table",
+]
 
 
 @dataclass(frozen=True)
@@ -46,11 +64,17 @@ class Erratum:
         The corrected statement (Markdown with LaTeX).
     why : str
         One or two sentences of reasoning.
-    kind : str
+    category : str
         ``"typo"``, ``"sign"``, ``"index"``, ``"claim"`` (stronger than the
-        proof) or ``"derivation"``.
+        proof) or ``"derivation"`` for an erratum; ``"further"`` (a stronger or
+        more precise result than the notes state) for a beyond row.
     notebook : str
-        Notebook that shows the Erratum box.
+        Notebook that shows the box.
+    kind : str
+        ``"erratum"`` (the notes are wrong) or ``"beyond"`` (the notes are right
+        and the row goes further).
+    verdict : str
+        One line: why the row is of its kind.
 
     Examples
     --------
@@ -64,8 +88,10 @@ class Erratum:
     notes_say: str
     correction: str
     why: str
-    kind: str
+    category: str
     notebook: str
+    kind: str = "erratum"
+    verdict: str = ""
 
     @property
     def slug(self) -> str:
@@ -73,24 +99,45 @@ class Erratum:
         return "e" + "".join(c if c.isalnum() else "_" for c in self.id).lower()
 
     @property
+    def is_erratum(self) -> bool:
+        """True for a real error of the notes, False for a "Beyond the notes" row."""
+        return self.kind == "erratum"
+
+    @property
+    def title(self) -> str:
+        """Box title: ``"Erratum"`` or ``"Beyond the notes"``."""
+        return "Erratum" if self.is_erratum else "Beyond the notes"
+
+    @property
     def test_name(self) -> str:
-        """Name of the unit test that proves the correction."""
-        return f"test_erratum_{self.slug}"
+        """Name of the unit test that proves the row."""
+        prefix = "test_erratum_" if self.is_erratum else "test_beyond_"
+        return prefix + self.slug
 
     def to_markdown(self) -> str:
-        """Render the row as a Markdown block (used by the Erratum box).
+        """Render the row as a Markdown block (used by the box).
 
         Examples
         --------
         >>> "**Correct:**" in get("4.4-lyap-eq").to_markdown()
         True
+        >>> get("4.6.3-claim").to_markdown().startswith("**Beyond the notes")
+        True
         """
+        if self.is_erratum:
+            return (
+                f"**Erratum (notes {self.section}, {self.location})**\n\n"
+                f"**The notes write:** {self.notes_say}\n\n"
+                f"**Correct:** {self.correction}\n\n"
+                f"**Why:** {self.why}\n\n"
+                f"*Checked by the unit test `{self.test_name}` and an assert cell below.*"
+            )
         return (
-            f"**Erratum (notes {self.section}, {self.location})**\n\n"
-            f"**The notes write:** {self.notes_say}\n\n"
-            f"**Correct:** {self.correction}\n\n"
+            f"**Beyond the notes (notes {self.section}, {self.location})**\n\n"
+            f"**The notes show:** {self.notes_say} *(this is right)*\n\n"
+            f"**Going further:** {self.correction}\n\n"
             f"**Why:** {self.why}\n\n"
-            f"*Checked by the unit test `{self.test_name}` and an assert cell below.*"
+            f"*Not an error of the notes. Checked by the unit test `{self.test_name}`.*"
         )
 
     def _repr_markdown_(self) -> str:
@@ -100,14 +147,15 @@ class Erratum:
         import html
 
         body = html.escape(self.to_markdown()).replace("\n\n", "<br><br>")
-        return (
-            '<div class="nlctrl-erratum" style="border-left:6px solid #d9822b;'
-            'background:#fff6ec;padding:0.6em 1em;margin:0.5em 0">'
-            f"{body}</div>"
-        )
+        if self.is_erratum:
+            css, style = "nlctrl-erratum", "border-left:6px solid #d9822b;background:#fff6ec"
+        else:
+            css, style = "nlctrl-beyond", "border-left:6px solid #3b7dd8;background:#eef4fc"
+        return f'<div class="{css}" style="{style};padding:0.6em 1em;margin:0.5em 0">{body}</div>'
 
 
-_KINDS = ("typo", "sign", "index", "claim", "derivation")
+_KINDS = ("erratum", "beyond")
+_CATEGORIES = {"erratum": ("typo", "sign", "index", "claim", "derivation"), "beyond": ("further",)}
 
 
 @cache
@@ -132,6 +180,13 @@ def all_errata() -> tuple[Erratum, ...]:
     for r in rows:
         if r.kind not in _KINDS:
             raise RuntimeError(f"erratum {r.id}: kind must be one of {_KINDS}, got {r.kind!r}")
+        if r.category not in _CATEGORIES[r.kind]:
+            raise RuntimeError(
+                f"erratum {r.id}: category of a {r.kind} row must be one of "
+                f"{_CATEGORIES[r.kind]}, got {r.category!r}"
+            )
+        if not r.verdict.strip():
+            raise RuntimeError(f"erratum {r.id}: the verdict (one-line reason) is empty")
     return tuple(sorted(rows, key=lambda r: ([int(p) for p in r.section.split(".")], r.id)))
 
 
@@ -162,7 +217,7 @@ def for_section(prefix: str) -> list[Erratum]:
 
 
 def show_erratum(erratum_id: str):
-    """Display the Erratum box for one row in a notebook (returns the row).
+    """Display the box of one row in a notebook: "Erratum" or "Beyond the notes" (returns the row).
 
     Examples
     --------
@@ -177,26 +232,49 @@ def show_erratum(erratum_id: str):
     return row
 
 
-def errata_table(rows=None) -> str:
-    """Return the errata as one Markdown table (for printing or the errata page).
+def errata(kind: str = "erratum") -> list[Erratum]:
+    """Return the rows of one kind: ``"erratum"`` (real errors) or ``"beyond"``.
+
+    Examples
+    --------
+    >>> all(r.is_erratum for r in errata("erratum")) and not any(r.is_erratum for r in errata("beyond"))
+    True
+    """
+    if kind not in _KINDS:
+        raise ValueError(f"kind must be one of {_KINDS}, got {kind!r}")
+    return [r for r in all_errata() if r.kind == kind]
+
+
+def errata_table(rows=None, kind: str = "erratum") -> str:
+    """Return one kind of row as a Markdown table (for printing or the errata page).
+
+    ``rows`` defaults to every row of ``kind``; rows of the other kind are left out,
+    so errata and "beyond the notes" rows never share a table.
 
     Examples
     --------
     >>> errata_table().splitlines()[0]
-    '| id | notes section | where | the notes write | correct | why | checked by |'
+    '| id | notes section | where | the notes write | correct | why | verdict | checked by |'
+    >>> errata_table(kind="beyond").splitlines()[0]
+    '| id | notes section | where | the notes show (right) | going further | why | verdict | checked by |'
     """
-    rows = all_errata() if rows is None else rows
+    rows = errata(kind) if rows is None else [r for r in rows if r.kind == kind]
 
     def cell(text: str) -> str:
         return text.replace("|", "\\|").replace("\n", " ")
 
+    head = (
+        "the notes write | correct"
+        if kind == "erratum"
+        else "the notes show (right) | going further"
+    )
     lines = [
-        "| id | notes section | where | the notes write | correct | why | checked by |",
-        "|---|---|---|---|---|---|---|",
+        f"| id | notes section | where | {head} | why | verdict | checked by |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         lines.append(
             f"| {r.id} | {r.section} | {cell(r.location)} | {cell(r.notes_say)} | "
-            f"{cell(r.correction)} | {cell(r.why)} | `{r.test_name}` |"
+            f"{cell(r.correction)} | {cell(r.why)} | {cell(r.verdict)} | `{r.test_name}` |"
         )
     return "\n".join(lines)

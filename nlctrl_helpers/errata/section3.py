@@ -11,8 +11,10 @@ ERRATA = [
         correction=r"$\dot e_1 = (a-k)x + a_m x_m = -a_m e_1 - \tilde k x$",
         why=r"$\dot x_m = -a_m x_m$, so $-\dot x_m = +a_m x_m$; only with the plus sign does the "
         r"middle expression equal the (correct) right-hand side $-a_m e_1 - \tilde k x$.",
-        kind="sign",
+        category="sign",
         notebook="03_adaptive_control",
+        kind="erratum",
+        verdict='A sign error: the middle expression differs from the derivative by 2 a_m x_m.',
     ),
     Erratum(
         id="3.2.4-pole",
@@ -24,8 +26,10 @@ ERRATA = [
         r"$\dot x = -a_m x$) is at $s = -a_m$; $a_m > 0$ is the desired *decay rate*",
         why=r"The characteristic polynomial of $\dot x = -a_m x$ is $s + a_m$, with root $-a_m$; "
         r"a pole at $+a_m > 0$ would be unstable.",
-        kind="sign",
+        category="sign",
         notebook="03_adaptive_control",
+        kind="erratum",
+        verdict="x_m' = -a_m x_m has its pole at -a_m; a pole at +a_m > 0 would be unstable.",
     ),
     Erratum(
         id="3.2.4-claim",
@@ -33,14 +37,17 @@ ERRATA = [
         location="conclusion of the MRAC Lyapunov argument",
         notes_say=r"$\dot V = -a_m e_1^2 \le 0$, 'hence this Lyapunov function establishes "
         "that the proposed MRAC stabilises the unknown plant'",
-        correction=r"$\dot V = -a_m e_1^2$ is only negative *semi*-definite in $(e_1, \tilde k)$. "
-        r"It proves that $e_1$ and $\tilde k$ (so $k$ and $x$) stay bounded and, with Barbalat's "
-        r"lemma ($e_1 \in L_2$ and $\dot e_1$ bounded), that $e_1 \to 0$; it does **not** prove "
-        r"$k \to k^*$, which needs a persistently exciting signal.",
-        why=r"$\dot V$ vanishes on the whole line $e_1 = 0$ for any $\tilde k$; simulations show "
-        r"$k(t)$ settling at a value other than $k^*$ when the reference is not exciting.",
-        kind="claim",
+        correction=r"Stability is what $\dot V \le 0$ gives: $e_1$ and $\tilde k$ (so $k$ and $x$) "
+        r"stay bounded. More follows: $e_1 \in L_2$ and $\dot e_1$ is bounded, so Barbalat's "
+        r"lemma gives $e_1 \to 0$. Parameter convergence $k \to k^*$ does not follow; it "
+        r"needs a persistently exciting reference.",
+        why=r"$\dot V$ vanishes on the whole line $e_1 = 0$ for every $\tilde k$, so the "
+        r"Lyapunov argument cannot say where $\tilde k$ ends; with a non-exciting reference "
+        r"$k(t)$ settles at a value other than $k^*$ while $e_1 \to 0$.",
+        category="further",
         notebook="03_adaptive_control",
+        kind="beyond",
+        verdict="The notes claim stability, which V' = -a_m e_1^2 <= 0 does prove; the row adds e_1 -> 0 (Barbalat) and that k need not reach k*.",
     ),
     Erratum(
         id="3.3.1-theta2",
@@ -51,8 +58,10 @@ ERRATA = [
         why=r"With $u = \theta_1\dot y + \theta_2 y + r$ the closed loop is "
         r"$\ddot y = -(a_1-\theta_1)\dot y - (a_2-\theta_2) y + r$; matching the model "
         r"$\ddot y_m = -2\dot y_m - y_m + r$ needs $a_1-\theta_1 = 2$ and $a_2 - \theta_2 = 1$.",
-        kind="index",
+        category="index",
         notebook="03_adaptive_control",
+        kind="erratum",
+        verdict="theta_2* = a_1 - 1 does not match the model's y coefficient; a_2 - 1 does.",
     ),
     Erratum(
         id="3.3.1-mit-label",
@@ -65,8 +74,10 @@ ERRATA = [
         why=r"Each parameter gets its own gradient step ($\partial J/\partial\theta_2 = "
         r"e_1\,\partial y/\partial\theta_2 \ne 0$); as printed, $\theta_2$ is never adapted and "
         "a constant reference leaves a steady tracking error.",
-        kind="typo",
+        category="typo",
         notebook="03_adaptive_control",
+        kind="erratum",
+        verdict='Both printed laws update theta_1; theta_2 is never adapted.',
     ),
     Erratum(
         id="3.3.1-poles",
@@ -78,21 +89,26 @@ ERRATA = [
         r"$(-a_1 \pm \sqrt{a_1^2 - 4a_2})/2$ are the poles",
         why=r"For $\ddot y = -a_1\dot y - a_2 y + u$ the transfer function is "
         r"$1/(s^2 + a_1 s + a_2)$; e.g. $a_1 = 3, a_2 = 2$ gives poles $-1, -2$, not $3$ or $2$.",
-        kind="claim",
+        category="claim",
         notebook="03_adaptive_control",
+        kind="erratum",
+        verdict="a_1, a_2 are polynomial coefficients, not poles, and the state of a second-order plant is (y, y').",
     ),
     Erratum(
         id="3.3.1-perfect-tracking",
         section="3.3.1",
         location="perfect-knowledge controller",
         notes_say=r"$u = \theta_1^*\dot y + \theta_2^* y + r$ 'will achieve perfect tracking'",
-        correction=r"it makes the error obey $\ddot e_1 + 2\dot e_1 + e_1 = 0$, so "
-        r"$e_1(t) = (e_1(0) + (\dot e_1(0) + e_1(0))\,t)\,e^{-t} \to 0$: asymptotic tracking; "
-        r"exact ($e_1 \equiv 0$) only when plant and model start from the same state",
-        why="The controller matches the closed loop to the model's dynamics, not to the "
-        "model's initial condition.",
-        kind="claim",
+        correction=r"the closed loop has exactly the model's dynamics, so the error obeys "
+        r"$\ddot e_1 + 2\dot e_1 + e_1 = 0$ and "
+        r"$e_1(t) = (e_1(0) + (\dot e_1(0) + e_1(0))\,t)\,e^{-t}$: tracking is exact "
+        r"($e_1 \equiv 0$) from matched initial states and asymptotic otherwise",
+        why="Model matching fixes the dynamics of the loop; what is left of a mismatch in the "
+        "initial state is the free response of the model, which decays.",
+        category="further",
         notebook="03_adaptive_control",
+        kind="beyond",
+        verdict='The controller does match the closed loop to the model exactly (perfect model following); the row adds how the initial mismatch decays.',
     ),
     Erratum(
         id="3.3.2-filtered",
@@ -107,7 +123,30 @@ ERRATA = [
         r"$(s^2+2s+1)y = -\theta_1^* s y - \theta_2^* y + u$; dividing by $s^2+2s+1$ gives the "
         r"output $y$ (not $\ddot y$) and a **plus** sign on the filtered input. In the time "
         r"domain the identity holds up to initial-condition terms that decay like $t e^{-t}$.",
-        kind="sign",
+        category="sign",
         notebook="03_adaptive_control",
+        kind="erratum",
+        verdict="Dividing the plant by s^2+2s+1 gives y (not y'') and +u/(s^2+2s+1) (not minus).",
+    ),
+    Erratum(
+        id="3.3.2-least-squares",
+        section="3.3.2",
+        location="the example's adaptation law",
+        notes_say=r"'a small example ... using least squares methods': "
+        r"$\dot\theta_i = -\gamma_i\,\partial J/\partial\theta_i = \gamma_i\epsilon_1\phi_i$ "
+        r"with $J = \epsilon_1^2/2$ and fixed gains $\gamma_i > 0$",
+        correction=r"the law derived is the **gradient** method (steepest descent on the "
+        r"instantaneous $\epsilon_1^2/2$). Least squares minimises the accumulated error "
+        r"$\int_0^t \epsilon_1(\tau)^2\,d\tau$ and needs the covariance update: "
+        r"$\dot\theta = P\phi\,\epsilon_1$, $\dot P = -P\phi\phi'P$ with "
+        r"$\phi = (\dot y_f, y_f)$.",
+        why=r"For the regression $y = \theta^{*\prime}\phi$ with $\phi = (\sin t, 1)$ the "
+        r"least-squares law reproduces the batch minimiser of the accumulated error at every "
+        r"time; the gradient law, whatever its gain, follows a different path.",
+        category="claim",
+        notebook="03_adaptive_control",
+        kind="erratum",
+        verdict="A fixed-gain gradient law is not least squares: it does not minimise the "
+        "accumulated squared error.",
     ),
 ]

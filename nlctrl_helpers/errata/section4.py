@@ -10,14 +10,15 @@ ERRATA = [
         section="4.1",
         location="second bullet of the intuitive explanation",
         notes_say="the function 'has everywhere a negative derivative with respect to time'",
-        correction=r"$\dot V(0) = 0$ always; what is asked is $\dot V(x) < 0$ for every $x \neq 0$ "
-        r"near the equilibrium (asymptotic stability), and already $\dot V \le 0$ there gives "
-        r"stability (Theorem 4.2).",
-        why=r"At the equilibrium $f(0) = 0$, so $\dot V(0) = \nabla V(0)\cdot f(0) = 0$ for every "
-        r"$C^1$ candidate: 'negative everywhere' is impossible, and asking for it hides the "
-        r"semidefinite case (the pendulum's energy).",
-        kind="claim",
+        correction=r"made precise in Theorems 4.2 and 4.3: $\dot V(x) < 0$ for every $x \neq 0$ near "
+        r"the equilibrium gives asymptotic stability, and $\dot V \le 0$ already gives "
+        r"stability. At the equilibrium itself $\dot V(0) = 0$ for every $C^1$ candidate.",
+        why=r"$f(0) = 0$ gives $\dot V(0) = \nabla V(0)\cdot f(0) = 0$; the semidefinite case "
+        r"(the pendulum's energy) is the one the later sections need.",
+        category="further",
         notebook=_NB,
+        kind="beyond",
+        verdict="An informal bullet of the intuitive overview, right in the sense the notes make precise later; the row states it exactly (V' < 0 away from 0).",
     ),
     Erratum(
         id="4.2.2-pnorm-inf",
@@ -31,8 +32,10 @@ ERRATA = [
         r"limit as $p \to \infty$; and $x \in \mathbb{R}^n$.",
         why=r"Taken literally at $p = \infty$ the formula is $(\infty)^0$ or $0^0$, not a number; "
         r"for $x = (3, -4, 1)$ the $p$-norms tend to $4 = \max_i|x^i|$.",
-        kind="claim",
+        category="claim",
         notebook=_NB,
+        kind="erratum",
+        verdict='At p = infinity the printed sum formula is not a number; the infinity-norm is the max, its limit.',
     ),
     Erratum(
         id="4.2.3-kl-s0",
@@ -44,8 +47,10 @@ ERRATA = [
         why=r"$\beta(\cdot, t) \in \mathcal{K}$ forces $\beta(0, t) = 0$ for all $t$, a constant, "
         r"which is not strictly decreasing: with $s \ge 0$ no function is of class "
         r"$\mathcal{KL}$, not even $s e^{-t}$.",
-        kind="claim",
+        category="claim",
         notebook=_NB,
+        kind="erratum",
+        verdict='With s >= 0 no function is of class KL (beta(0, .) = 0 is not strictly decreasing), so the printed definition is empty.',
     ),
     Erratum(
         id="4.2.4-def8-uniform",
@@ -59,8 +64,10 @@ ERRATA = [
         why=r"$\dot x = -x/(1+t)$ has $s(t, t_0, x_0) = x_0 (1 + t_0)/(1 + t)$: uniformly stable "
         r"($|s| \le |x_0|$) and attractive, but halving takes $1 + t_0$ seconds, unbounded in "
         r"$t_0$, so it is not uniformly asymptotically stable.",
-        kind="claim",
+        category="claim",
         notebook=_NB,
+        kind="erratum",
+        verdict="Uniform stability plus (non-uniform) attractivity is not uniform asymptotic stability: x' = -x/(1+t) has both and is not UAS.",
     ),
     Erratum(
         id="4.2.4-def9-t0",
@@ -74,22 +81,27 @@ ERRATA = [
         why=r"At $t = t_0$ the printed bound asks $1 \le a e^{-b t_0}$, false once "
         r"$t_0 > \ln(a)/b$: even $\dot x = -x$ would not be exponentially stable. The decay "
         r"is measured from the initial time.",
-        kind="typo",
+        category="typo",
         notebook=_NB,
+        kind="erratum",
+        verdict="With exp(-b t) the bound fails at t = t_0 for late t_0, so even x' = -x would not be exponentially stable.",
     ),
     Erratum(
         id="4.2.4-hierarchy",
         section="4.2.4",
         location="sentence after Definition 9",
-        notes_say="asymptotically stable is stronger than 'stable and attractive'",
-        correction="asymptotically stable *is* stable and attractive (Definition 8). The chain is: "
-        "exponentially stable implies asymptotically stable, which is strictly stronger than "
-        "stable alone and than attractive alone (attractive does not imply stable).",
+        notes_say="exponentially stable is stronger than asymptotically stable, 'which is stronger than "
+        "stable and attractive'",
+        correction="by Definition 8, asymptotically stable *is* stable and attractive, and it is strictly "
+        "stronger than either property alone (attractive does not even imply stable). Every "
+        "implication in the chain is strict:",
         why=r"Separating examples: $\dot x_1 = x_2, \dot x_2 = -x_1$ is stable, not attractive; "
         r"Vinograd's system is attractive, not stable; $\dot x = -x^3$ is asymptotically, not "
         r"exponentially stable.",
-        kind="claim",
+        category="further",
         notebook=_NB,
+        kind="beyond",
+        verdict="Read as 'stronger than stable, and than attractive' the sentence is right; the row gives the separating examples.",
     ),
     Erratum(
         id="4.2.4-thm41-t0",
@@ -101,10 +113,15 @@ ERRATA = [
         r"$\phi_{t_0} \in \mathcal{K}$ with $\|s(t, t_0, x_0)\| \le \phi_{t_0}(\|x_0\|)$ for all "
         r"$t \ge t_0$ and $x_0 \in B_{r(t_0)}$ "
         r"(uniformly stable: one $r$ and $\phi$ for all $t_0$).",
-        why=r"If $\phi$ could change with $t$, the unstable $\dot x = x$ would qualify "
-        r"($\phi_t(s) = e^{t - t_0} s$); one $\phi$ per $t_0$ must hold for all $t \ge t_0$.",
-        kind="index",
+        why=r"As printed, 'for each $t \ge t_0$' quantifies $t$, which the bound quantifies "
+        r"again ('for all $t \ge t_0$'), so it binds nothing, and $t_0$ is never quantified: "
+        r"the statement is not closed. Definition 6 lets $\delta$ depend on $t_0$, so $r$ and "
+        r"$\phi$ are chosen per initial time. (Read literally, the printed bound already holds "
+        r"for all $t \ge t_0$, so the unstable $\dot x = x$ does not qualify.)",
+        category="index",
         notebook=_NB,
+        kind="erratum",
+        verdict='The printed quantifier ranges over t, which the bound quantifies again, and leaves t_0 unquantified; it must range over t_0.',
     ),
     Erratum(
         id="4.3-thm42-strict",
@@ -118,8 +135,10 @@ ERRATA = [
         r"4.3-thm43-decrescent for time-varying $V$.",
         why=r"$\dot V(t,0) = 0$ at the equilibrium, so $\dot V < 0$ on all of $B_r$ can never "
         r"hold; the strict inequality belongs to $x \neq 0$ and to the asymptotic statement.",
-        kind="claim",
+        category="claim",
         notebook=_NB,
+        kind="erratum",
+        verdict="V'(t, 0) = 0 for every C1 lpdf, so the printed hypothesis V' < 0 on all of B_r can never hold and the theorem says nothing.",
     ),
     Erratum(
         id="4.3-thm43-decrescent",
@@ -136,8 +155,10 @@ ERRATA = [
         r"$g(n) = 1$ and $\int_0^\infty g^2 < c$; $V = (x^2/g^2)(c - \int_0^t g^2)$ is positive "
         r"definite, radially unbounded, $\dot V = -x^2$, yet $x(n) = x_0 g(n)/g(0)$ never tends "
         r"to 0.",
-        kind="claim",
+        category="claim",
         notebook=_NB,
+        kind="erratum",
+        verdict="For V(t, x) the printed hypotheses hold for Massera's system, whose origin is not attractive: decrescence is needed.",
     ),
     Erratum(
         id="4.4-lyap-eq",
@@ -147,8 +168,10 @@ ERRATA = [
         correction=r"$A'P + PA = -Q$",
         why=r"$\frac{d}{dt}(x'Px) = \dot x'Px + x'P\dot x = x'(A'P + PA)x$ for $\dot x = Ax$. "
         r"The printed form is not even symmetric in general, so it cannot equal $-Q$.",
-        kind="typo",
+        category="typo",
         notebook=_NB,
+        kind="erratum",
+        verdict="AP + A'P = -Q has, for a Hurwitz A, a solution that is not positive definite; the derivative of x'Px gives A'P + PA.",
     ),
     Erratum(
         id="4.4.1-setup",
@@ -164,8 +187,10 @@ ERRATA = [
         r"time-varying systems frozen-time eigenvalues prove nothing: the Markus-Yamabe matrix "
         r"$A(t)$ has eigenvalues $-\tfrac14 \pm \tfrac{\sqrt 7}{4} i$ for every $t$, yet "
         r"$x(t) = e^{t/2}(\cos t, -\sin t)$ solves $\dot x = A(t)x$.",
-        kind="typo",
+        category="typo",
         notebook=_NB,
+        kind="erratum",
+        verdict="Time-variance, f(0) - 0, A without 'at 0', and (4.15) called continuity: (4.15) is differentiability, which |x| lacks.",
     ),
     Erratum(
         id="4.4.1-proof-bound",
@@ -183,8 +208,10 @@ ERRATA = [
         r"(4.15) but no $r$ gives the printed bound. The second step also drops the factor "
         r"$\beta$ from $\|P\|$; and a decrease that holds only on $B_r$ cannot give a global "
         "conclusion.",
-        kind="derivation",
+        category="derivation",
         notebook=_NB,
+        kind="erratum",
+        verdict="(4.15) gives ||f_1|| = o(||x||), not the printed quadratic bound; V' is negative (not positive) definite, and only locally.",
     ),
     Erratum(
         id="4.5-def12-limit",
@@ -193,8 +220,10 @@ ERRATA = [
         notes_say=r"$\|x_k\| \to 0$ as $k \to 0$",
         correction=r"$\|x_k\| \to 0$ as $k \to \infty$",
         why="Attractivity is a statement about the limit of large times.",
-        kind="typo",
+        category="typo",
         notebook=_NB,
+        kind="erratum",
+        verdict='k -> 0 gives x_0, not convergence.',
     ),
     Erratum(
         id="4.5-kl-decrease",
@@ -202,13 +231,16 @@ ERRATA = [
         location=r"remark after Definition 12 ($\mathcal{KL}$ bound)",
         notes_say=r"$\|x_k\| \le \beta(\|x_0\|, k)$ for all $x_0$: 'that is, the system state "
         r"decreases to 0'",
-        correction=r"the *bound* $\beta(\|x_0\|, k)$ decreases to 0; $\|x_k\|$ itself need not "
-        r"decrease and may first grow (by at most $\beta(s, 0)/s$). With the bound for all "
-        r"$x_0$ the equilibrium is even *globally* asymptotically stable.",
+        correction=r"the state tends to 0, not necessarily monotonically: it is the *bound* "
+        r"$\beta(\|x_0\|, k)$ that decreases, and $\|x_k\|$ may first grow (by at most "
+        r"$\beta(s, 0)/s$). With the bound for all $x_0$ the equilibrium is even *globally* "
+        r"asymptotically stable.",
         why=r"For $A = \begin{pmatrix}0.5 & 4\\ 0 & 0.5\end{pmatrix}$, $x_0 = (0, 1)$: "
         r"$\|x_1\| = \|(4, 0.5)\| > 4$, yet $\|x_k\| \le C\,0.8^k \|x_0\|$ for all $k$.",
-        kind="claim",
+        category="further",
         notebook=_NB,
+        kind="beyond",
+        verdict="'Decreases to 0' read as 'tends to 0' is right; the row adds that ||x_k|| need not decrease monotonically.",
     ),
     Erratum(
         id="4.5-thm46-conclusion",
@@ -217,14 +249,17 @@ ERRATA = [
         notes_say=r"the equilibrium is **stable** if (4.26) and "
         r"$V(x_{k+1}) - V(x_k) \le -a_3(\|x_k\|)$, $a_3 \in \mathcal{K}_\infty$"
         r", hold for all $x_k$",
-        correction=r"these hypotheses give **global (uniform) asymptotic stability**; stability "
-        r"alone needs only $V(x_{k+1}) - V(x_k) \le 0$ (and a class $\mathcal{K}$ decrease "
-        r"$a_3$ is enough for asymptotic stability).",
-        why=r"Summing (4.27) gives $\sum_k a_3(\|x_k\|) \le V(x_0) < \infty$, so $x_k \to 0$ from "
-        r"every $x_0$. Conversely a rotation $x_{k+1} = R x_k$ is stable with $\Delta V = 0$ for "
-        r"$V = \|x\|^2$, and no $a_3 \in \mathcal{K}$ fits: the printed theorem cannot certify it.",
-        kind="claim",
+        correction=r"the conclusion can be strengthened: these hypotheses give **global (uniform) "
+        r"asymptotic stability**. Stability alone needs only $V(x_{k+1}) - V(x_k) \le 0$, "
+        r"and a class $\mathcal{K}$ decrease $a_3$ is enough for asymptotic stability.",
+        why=r"Summing (4.27) gives $\sum_k a_3(\|x_k\|) \le V(x_0) < \infty$, so $x_k \to 0$ "
+        r"from every $x_0$. Conversely a rotation $x_{k+1} = R x_k$ is stable with "
+        r"$\Delta V = 0$ for $V = \|x\|^2$; the theorem as stated, whose hypotheses are those "
+        r"of asymptotic stability, does not cover it.",
+        category="further",
         notebook=_NB,
+        kind="beyond",
+        verdict='The printed conclusion (stable) is true under the hypotheses; the row adds that they give global asymptotic stability.',
     ),
     Erratum(
         id="4.5-thm47-map",
@@ -235,8 +270,10 @@ ERRATA = [
         why=r"The map's arguments are the step $k$ and the state $x$ (4.21); $f(t, x) = Ax_k$ "
         r"mixes the continuous time $t$ with a right-hand side that does not depend on the "
         r"argument $x$.",
-        kind="typo",
+        category="typo",
         notebook=_NB,
+        kind="erratum",
+        verdict='f(t, x) = A x_k does not depend on its argument x, and the step is k, not t.',
     ),
     Erratum(
         id="4.5-thm47-norm",
@@ -252,7 +289,58 @@ ERRATA = [
         why=r"Counterexample: $A = \begin{pmatrix}0.5 & 4\\ 0 & 0.5\end{pmatrix}$ has "
         r"$\lambda_A = 0.5$ but $\|Ae_2\| = \|(4, 0.5)\| \approx 4.03 > 0.5 = "
         r"\lambda_A\|e_2\|$.",
-        kind="derivation",
+        category="derivation",
         notebook=_NB,
+        kind="erratum",
+        verdict='||Ax|| <= lambda_A ||x|| is false for non-normal A (||A e_2|| = 4.03 > 0.5 here).',
+    ),
+    Erratum(
+        id="4.2.4-change-of-variables",
+        section="4.2.4",
+        location="shift of the equilibrium to the origin",
+        notes_say=r"with $\bar x = x - x_0$ 'we would have $\dot{\bar x}(t) = f(t, \bar x(t))$' "
+        r"and the condition $\bar f(t, 0) = 0$",
+        correction=r"$\dot{\bar x}(t) = \bar f(t, \bar x(t))$ with "
+        r"$\bar f(t, \bar x) = f(t, \bar x + x_0)$, so $\bar f(t, 0) = f(t, x_0) = 0$",
+        why=r"$\dot{\bar x} = \dot x = f(t, x)$ and $x = \bar x + x_0$. For $\dot x = 1 - x^2$ "
+        r"and $x_0 = 1$: $\dot{\bar x} = -2\bar x - \bar x^2$, while the printed "
+        r"$f(\bar x) = 1 - \bar x^2$ is not even zero at $\bar x = 0$.",
+        category="derivation",
+        notebook=_NB,
+        kind="erratum",
+        verdict="The shifted state obeys f evaluated at x-bar + x_0; f(t, x-bar) has its "
+        "equilibrium still at x_0.",
+    ),
+    Erratum(
+        id="4.2.4-def6-delta",
+        section="4.2.4",
+        location="Definition 6",
+        notes_say=r"'for each $\epsilon > 0$ there is a $\delta$ such that "
+        r"$\|x_0\| < \delta$ implies ...'; '$\epsilon$ and $\delta$ can both depend on "
+        r"$t_0$'; uniformly stable 'if $\epsilon$ and $\delta$ do not depend on $t_0$'",
+        correction=r"for each $\epsilon > 0$ and $t_0 \ge 0$ there is a "
+        r"$\delta = \delta(\epsilon, t_0) > 0$ such that ...; uniformly stable if $\delta$ "
+        r"can be chosen independent of $t_0$ ($\epsilon$ is given: it depends on nothing).",
+        why=r"Without $\delta > 0$, $\delta = 0$ makes '$\|x_0\| < \delta$' impossible and the "
+        r"implication vacuous, so every equilibrium would be stable, even that of "
+        r"$\dot x = x$. Definitions 7 and 11 do ask $\eta(t_0) > 0$ and $\delta > 0$.",
+        category="claim",
+        notebook=_NB,
+        kind="erratum",
+        verdict="With delta = 0 allowed the printed definition calls x' = x stable.",
+    ),
+    Erratum(
+        id="4.4.1-beta-strict",
+        section="4.4.1",
+        location="proof of Theorem 4.5, first bound",
+        notes_say=r"for $\beta$ the largest eigenvalue of $P$, $x'Px < \beta x'x$",
+        correction=r"$x'Px \le \beta x'x$, with equality along the eigenvectors of $\beta$ "
+        r"(and at $x = 0$)",
+        why=r"For $x$ an eigenvector of $P$ with eigenvalue $\beta$, "
+        r"$x'Px = \beta x'x$ exactly; the proof only needs $\le$.",
+        category="typo",
+        notebook=_NB,
+        kind="erratum",
+        verdict="The strict inequality fails on the top eigenvector of P; only <= holds.",
     ),
 ]

@@ -14,8 +14,10 @@ ERRATA = [
         r"($\phi$ itself is $-\xi^4 - \sin\xi - k_1\xi$)",
         why=r"Substituting $\eta = \phi(\xi)$ into (4.29) cancels $\xi^4 + \sin\xi$ and leaves "
         r"$\dot\xi = -k_1\xi$.",
-        kind="typo",
+        category="typo",
         notebook=_NB,
+        kind="erratum",
+        verdict="phi(xi) = -k_1 xi is false (phi has the xi^4 + sin xi terms); the closed loop is xi' = -k_1 xi.",
     ),
     Erratum(
         id="4.6.1-v1dot",
@@ -26,8 +28,10 @@ ERRATA = [
         r"is the $V_1$ of the composite $V = V_1 + \tfrac12 z^2$)",
         why=r"Only $k_1$ appears in the virtual loop $\dot\xi = -k_1\xi$; $k_2$ is introduced "
         "later, in the second step.",
-        kind="index",
+        category="index",
         notebook=_NB,
+        kind="erratum",
+        verdict="Only k_1 appears in the virtual loop: V_1' = -k_1 xi^2, not -k_2 xi^2.",
     ),
     Erratum(
         id="4.6.1-nu",
@@ -37,25 +41,27 @@ ERRATA = [
         correction=r"$\nu = -\xi - (4\xi^3 + \cos\xi + k_1)(z - k_1\xi) - k_2 z$",
         why=r"The law must make the bracket in $\dot V$ equal $-k_2 z$, giving "
         r"$\dot V = -k_1\xi^2 - k_2 z^2$; as printed, $\nu$ appears on both sides.",
-        kind="typo",
+        category="typo",
         notebook=_NB,
+        kind="erratum",
+        verdict='nu on both sides of (4.33): the last term must be -k_2 z.',
     ),
     Erratum(
         id="4.6.1-stiff",
         section="4.6.1",
         location="MATLAB simulation, figure 7",
         notes_say="'The problem is slightly stiff, so ode23 is more reliable than ode45.'",
-        correction=r"The closed loop is not stiff. Along the trajectory the Jacobian's eigenvalues "
-        r"stay below 30 in magnitude (about 5 after the first second), and the explicit RK45 "
-        r"takes as many steps as accuracy demands (their number grows like "
-        r"$\mathrm{tol}^{-1/5}$), not a stability-limited floor. At MATLAB's default tolerances "
-        r"RK45 (the Dormand-Prince pair of ode45) is more accurate than RK23 (the "
-        r"Bogacki-Shampine pair of ode23) in fewer steps; at rtol $= 10^{-6}$ it is more accurate "
-        r"for fewer right-hand-side evaluations. ode23 is no more reliable here.",
-        why=r"In $(\xi, z)$ the closed loop is linear with eigenvalues $-5 \pm i$, so the exact "
-        r"solution is a matrix exponential; every solver can be measured against it.",
-        kind="claim",
+        correction=r"measured on this example: along the trajectory the Jacobian's eigenvalues stay "
+        r"below 30 in magnitude (about 5 after the first second); in $(\xi, z)$ the loop is "
+        r"linear with eigenvalues $-5 \pm i$; at MATLAB's default tolerances RK45 (the "
+        r"Dormand-Prince pair of ode45) is more accurate here than RK23 (the Bogacki-Shampine "
+        r"pair of ode23). So ode45 serves this example well.",
+        why=r"'Slightly stiff' and 'more reliable' are judgements; in $(\xi, z)$ the exact "
+        r"solution is a matrix exponential, so every solver can be measured against it.",
+        category="further",
         notebook=_NB,
+        kind="beyond",
+        verdict="'Slightly stiff' and 'more reliable' are judgements (MATLAB's own advice for moderate stiffness), not false statements; the row measures them.",
     ),
     Erratum(
         id="4.6.1-matlab-y0",
@@ -68,8 +74,10 @@ ERRATA = [
         r"it is the closed loop (4.29)-(4.30) with (4.33))",
         why=r"YO (letter O) is never defined, so the printed call stops with an "
         r"undefined-variable error.",
-        kind="typo",
+        category="typo",
         notebook=_NB,
+        kind="erratum",
+        verdict='YO (letter O) is undefined, so the printed MATLAB stops with an error.',
     ),
     Erratum(
         id="4.6.2-phidot-sign",
@@ -82,8 +90,10 @@ ERRATA = [
         r"$\dot\phi = \phi'(\xi)\,(f(\xi) + \eta)$",
         why=r"$z = \eta - \phi(\xi)$ differentiates to $\dot z = \dot\eta - \dot\phi$. The "
         r"4.6.1 example has the sign right: there $-\dot\phi = (4\xi^3+\cos\xi+k_1)\dot\xi$.",
-        kind="sign",
+        category="sign",
         notebook=_NB,
+        kind="erratum",
+        verdict="z = eta - phi gives z' = nu - phi', so the printed +phi' (and the law built on it) has the wrong sign.",
     ),
     Erratum(
         id="4.6.2-f0",
@@ -91,14 +101,16 @@ ERRATA = [
         location="general backstepping design, conclusion",
         notes_say=r"'where we assume that f(.) is C1' ... 'Theorem 4.3 can be applied and "
         r"stability established'",
-        correction=r"The equilibrium $\mathbf 0$ also needs $f(0) = 0$ (true in 4.6.1: "
-        r"$0^4 + \sin 0 = 0$). Otherwise the origin is not an equilibrium of the closed loop "
-        r"($\dot\xi = f(0) \neq 0$ there); the design regulates to "
-        r"$(\xi, \eta) = (0, -f(0))$, where $\xi = z = 0$, and Theorem 4.3 applies to that "
-        r"point after shifting $\eta$.",
-        why=r"$V = \tfrac12(\xi^2 + z^2)$ with $z = \eta + f(\xi) + k_1\xi$ vanishes at "
-        r"$(0, -f(0))$, not at the origin, so it is not positive definite about $\mathbf 0$.",
-        kind="claim",
+        correction=r"in the design's coordinates $(\xi, z)$ this holds for every $C^1$ $f$: $V$ is "
+        r"positive definite about $\xi = z = 0$ and Theorem 4.3 applies there. Back in "
+        r"$(\xi, \eta)$ that point is $(0, -f(0))$, the origin only when $f(0) = 0$ (true in "
+        r"4.6.1: $0^4 + \sin 0 = 0$); for $f(0) \neq 0$ the design holds $\xi$ at 0 with the "
+        r"constant $\eta = -f(0)$.",
+        why=r"$z = \eta + f(\xi) + k_1\xi$ vanishes at $\xi = 0$ exactly when $\eta = -f(0)$, "
+        r"and $\dot\xi = f(0) + \eta$ is zero there.",
+        category="further",
         notebook=_NB,
+        kind="beyond",
+        verdict="In the notes' coordinates (xi, z) the origin is an equilibrium and the conclusion holds; the row adds what it means for (xi, eta) when f(0) != 0.",
     ),
 ]

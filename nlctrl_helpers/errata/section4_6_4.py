@@ -24,8 +24,10 @@ ERRATA = [
         why="Row block i holds the translational and rotational parts of feature i; each "
         "feature has two coordinates, so there are 2N rows (as the notes say earlier, "
         r"$L_k \in 2N\times 6$). The printed matrix has no rotational columns at all.",
-        kind="index",
+        category="index",
         notebook=_NB,
+        kind="erratum",
+        verdict='The printed matrix has no rotational blocks and the wrong size (N x 6 for 2N rows).',
     ),
     Erratum(
         id="4.6.4-transpose",
@@ -38,8 +40,10 @@ ERRATA = [
         why=r"$s_k s^*$ of two column vectors is not defined; the cross term of "
         r"$(s_k - s^*)'(s_k - s^*)$ is the scalar $-2 s_k' s^*$. The next line of the proof "
         "is right.",
-        kind="typo",
+        category="typo",
         notebook=_NB,
+        kind="erratum",
+        verdict="s_k s* of two column vectors is undefined; the cross term is -2 s_k' s*.",
     ),
     Erratum(
         id="4.6.4-pinv-order",
@@ -55,8 +59,10 @@ ERRATA = [
         r"With the correct order the term is negative for $0<\gamma<2$ whenever "
         r"$\Pi e_k \ne 0$, however badly conditioned $L$ is. For square invertible $L$ both "
         r"orders give $I$, so the notes' special case $(2-\gamma)I$ is right.",
-        kind="derivation",
+        category="derivation",
         notebook=_NB,
+        kind="erratum",
+        verdict='L^+ L is 6 x 6 and cannot multiply the 2N-vector e_k; the input gives L L^+ e_k.',
     ),
     Erratum(
         id="4.6.4-pd-claim",
@@ -71,8 +77,10 @@ ERRATA = [
         r"\|\bar L_k\|^2 \ge 0$): such points are where image-based servoing can get stuck.",
         why=r"$\Pi$ is a projector of rank $\le 6$; its null space is that of $L_k'$, and any "
         r"$\bar L_k = L_k u \Delta T$ is orthogonal to it.",
-        kind="claim",
+        category="claim",
         notebook=_NB,
+        kind="erratum",
+        verdict='For 2N > 6 the matrix (2-gamma) L L^+ has rank <= 6 < 2N: never positive definite.',
     ),
     Erratum(
         id="4.6.4-lemma-claim",
@@ -88,7 +96,9 @@ ERRATA = [
         r"$u_k = -(\alpha_k/\Delta T)L^{-1}e_k$ with $\alpha_k = 2^{-(k+2)}$ meets the "
         r"condition at every step, yet $V_k \to V_0\prod_k(1-\alpha_k)^2 > 0$. Theorem 4.6 "
         r"needs the bound $\Delta V \le -a_3(\|e\|)$, which the lemma's condition does not give.",
-        kind="claim",
+        category="claim",
         notebook=_NB,
+        kind="erratum",
+        verdict="A strictly decreasing V_k can converge to a positive limit; the lemma's condition does not give e_k -> 0.",
     ),
 ]
