@@ -112,7 +112,7 @@ def errata_markdown() -> str:
         "that section shows it in an orange Erratum box with an assert cell.\n"
         "* A **beyond the notes** row is *not* an error: the notes are right but stop short "
         "(for example they prove stability, and convergence needs LaSalle). The notebooks "
-        "show these in blue \"Beyond the notes\" boxes.\n\n"
+        'show these in blue "Beyond the notes" boxes.\n\n'
         "Every row ends with its verdict: the one-line reason it is of its kind.\n\n"
         "This file is generated: `python -m nlctrl_helpers errata > errata.md` "
         "(a test checks it is up to date).\n\n"

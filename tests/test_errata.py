@@ -1,4 +1,4 @@
-"""The errata table itself: well-formed, and every row proved by a named test."""
+"""The errata table itself: well-formed, two kinds of row, every row proved by a named test."""
 
 import ast
 import pathlib
@@ -11,6 +11,7 @@ TESTS = pathlib.Path(__file__).parent
 
 
 def _test_function_names():
+    """Top-level test functions of the errata test files (``test_erratum_*``, ``test_beyond_*``)."""
     names = set()
     for path in TESTS.glob("test_errata_*.py"):
         tree = ast.parse(path.read_text())
@@ -27,7 +28,9 @@ def test_every_erratum_has_a_proof_test():
 def test_no_orphan_proof_tests():
     slugs = {e.test_name for e in errata.all_errata()}
     orphans = sorted(
-        n for n in _test_function_names() if n.startswith("test_erratum_") and n not in slugs
+        n
+        for n in _test_function_names()
+        if n.startswith(("test_erratum_", "test_beyond_")) and n not in slugs
     )
     assert not orphans, f"proof tests without an erratum row: {orphans}"
 
@@ -38,8 +41,7 @@ def test_rows_are_complete_and_name_existing_notebooks():
         for field in ("location", "notes_say", "correction", "why"):
             assert getattr(e, field).strip(), f"{e.id}: empty {field}"
         assert e.id.startswith(e.section + "-"), e.id
-        if notebooks and e.notebook in notebooks:
-            assert e.notebook in notebooks
+        assert e.notebook in notebooks, f"{e.id}: no notebook {e.notebook}"
 
 
 def test_get_unknown_id_lists_known_ids():
@@ -48,13 +50,92 @@ def test_get_unknown_id_lists_known_ids():
 
 
 def test_table_has_one_line_per_row():
-    lines = errata.errata_table().splitlines()
-    assert len(lines) == 2 + len(errata.all_errata())
-    rows = errata.all_errata()
-    assert all(line.endswith(f"`{e.test_name}` |") for line, e in zip(lines[2:], rows, strict=True))
+    for kind in ("erratum", "beyond"):
+        lines = errata.errata_table(kind=kind).splitlines()
+        rows = errata.errata(kind)
+        assert len(lines) == 2 + len(rows)
+        assert all(
+            line.endswith(f"`{e.test_name}` |") for line, e in zip(lines[2:], rows, strict=True)
+        )
 
 
 def test_box_markdown_contains_both_versions():
     e = errata.get("4.6.1-nu")
     md = e.to_markdown()
     assert e.notes_say in md and e.correction in md and e.test_name in md
+
+
+# ---------------------------------------------------------------- the two kinds, and the swap
+def _claim_modules():
+    import importlib.util
+
+    mods = []
+    for path in sorted(TESTS.glob("test_errata_*.py")):
+        spec = importlib.util.spec_from_file_location(f"_claims_{path.stem}", path)
+        mod = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(mod)
+        mods.append(mod)
+    return mods
+
+
+def _all_claims():
+    claims = {}
+    for mod in _claim_modules():
+        for rid, pairs in getattr(mod, "CLAIMS", {}).items():
+            assert rid not in claims, f"{rid}: claims registered twice"
+            claims[rid] = pairs
+    return claims
+
+
+CLAIMS = _all_claims()
+
+
+def test_every_erratum_registers_printed_and_corrected_claims():
+    ids = {e.id for e in errata.errata("erratum")}
+    assert set(CLAIMS) == ids, (
+        f"erratum rows without claims: {sorted(ids - set(CLAIMS))}; "
+        f"claims without an erratum row (or on a beyond row): {sorted(set(CLAIMS) - ids)}"
+    )
+
+
+def _verified(printed, corrected):
+    """The erratum's verdict: the printed claim is false and the corrected one true."""
+    return printed() is False and corrected() is True
+
+
+@pytest.mark.parametrize("row_id", sorted(CLAIMS))
+def test_swap_meta_printed_false_corrected_true_and_swapping_fails(row_id):
+    for printed, corrected in CLAIMS[row_id]:
+        assert _verified(printed, corrected), f"{row_id}: {printed.__name__} / {corrected.__name__}"
+        assert not _verified(corrected, printed), f"{row_id}: swapping the claims still passes"
+
+
+def test_beyond_rows_are_not_errata():
+    for row in errata.errata("beyond"):
+        assert row.category == "further" and row.test_name.startswith("test_beyond_")
+        assert "Erratum" not in row.to_markdown() and row.title == "Beyond the notes"
+    for row in errata.errata("erratum"):
+        assert row.to_markdown().startswith("**Erratum") and row.title == "Erratum"
+
+
+def test_every_row_has_a_one_line_verdict():
+    for row in errata.all_errata():
+        assert row.verdict.strip() and "\n" not in row.verdict, row.id
+
+
+def test_tables_keep_the_kinds_apart():
+    err, beyond = errata.errata_table(kind="erratum"), errata.errata_table(kind="beyond")
+    assert len(err.splitlines()) == 2 + len(errata.errata("erratum"))
+    assert len(beyond.splitlines()) == 2 + len(errata.errata("beyond"))
+    assert not any(f"| {r.id} |" in err for r in errata.errata("beyond"))
+    assert not any(f"| {r.id} |" in beyond for r in errata.errata("erratum"))
+
+
+def test_show_erratum_titles_the_box_by_kind():
+    from IPython.display import Markdown
+
+    html_beyond = errata.get("4.6.3-claim")._repr_html_()
+    html_err = errata.get("4.4-lyap-eq")._repr_html_()
+    assert "nlctrl-beyond" in html_beyond and "Beyond the notes" in html_beyond
+    assert "nlctrl-erratum" in html_err and "Erratum" in html_err
+    assert isinstance(Markdown("x"), Markdown)

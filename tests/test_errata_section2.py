@@ -1,64 +1,192 @@
-"""Proofs of the section-2 errata (MPC)."""
+"""Proofs of the section-1 and section-2 errata (feedforward, MPC).
 
-import numpy as np
+Each erratum registers in ``CLAIMS`` pairs ``(printed, corrected)`` of callables: each
+returns True iff its claim holds on the row's concrete case. The row's test, and the
+swap meta-test of ``test_errata.py``, require ``printed() is False`` and
+``corrected() is True``.
+"""
+
+from functools import cache
+
 import sympy as sp
+
+# ------------------------------------------------------------------ 1.2.2 feedforward derivation
+_A, _B = sp.Matrix(2, 2, sp.symbols("a11 a12 a21 a22")), sp.Matrix(sp.symbols("b1 b2"))
+_r0, _r1 = sp.Matrix(sp.symbols("r0_1 r0_2")), sp.Matrix(sp.symbols("r1_1 r1_2"))
+_d0, _d1 = sp.Matrix(sp.symbols("d0_1 d0_2")), sp.Matrix(sp.symbols("d1_1 d1_2"))
+_ufb, _uff = sp.symbols("u_fb u_ff")
+_x0, _x1 = sp.Matrix(sp.symbols("x0_1 x0_2")), sp.Matrix(sp.symbols("x1_1 x1_2"))
+# the notes' four lines, each as "lhs - rhs" (zero when the line holds)
+_LINES = [
+    _x1 - (_A * _x0 + _B * (_ufb + _uff)),  # x(k+1) = Ax(k) + Bu(k), u = u_fb + u_ff
+    _x1 - (_A * _x0 + _B * (_ufb + _uff)),  # = Ax(k) + B(u_fb + u_ff)
+    (_r1 + _d1) - (_A * (_r0 + _d0) + _B * (_ufb + _uff)),  # r(k+1)+dx(k+1) = A(r+dx) + B(..)
+    _d1 - (_A * _d0 + _B * _ufb),  # dx(k+1) = A dx(k) + B u_fb(k)
+]
+_SUBST = {**dict(zip(_x0, _r0 + _d0, strict=True)), **dict(zip(_x1, _r1 + _d1, strict=True))}
+_RELATION = dict(zip(_r1, _A * _r0 + _B * _uff, strict=True))  # r(k+1) = A r(k) + B u_ff(k)
+
+
+def _step_is_identity(i, extra=None):
+    """Line i+1 is line i after x = r + dx (and ``extra``), identically in every symbol."""
+    diff = (_LINES[i + 1] - _LINES[i].subs(_SUBST)).subs(extra or {})
+    return sp.expand(diff) == sp.zeros(2, 1)
+
+
+def printed_1_2_2():  # "in the second last step we have used r(k+1) = Ar(k) + Bu_ff(k)"
+    return not _step_is_identity(1)  # the second last step needs the relation
+
+
+def corrected_1_2_2():  # the last step needs it, and it suffices there
+    return bool(not _step_is_identity(2) and _step_is_identity(2, _RELATION))
+
+
+def test_erratum_e1_2_2_last_step():
+    assert printed_1_2_2() is False and corrected_1_2_2() is True
+    assert sp.expand(_LINES[1] - _LINES[0]) == sp.zeros(2, 1)  # the first step rewrites u
+
+
+# ------------------------------------------------------------------ 2.2 receding-horizon costs
+T = 3
+_xs = sp.symbols(f"x0:{T + 4}")
+_us = sp.symbols(f"u0:{T + 4}")
+
+
+def _g(x, u):
+    return x**2 + u**2
+
+
+def _shift(expr):
+    """The same expression one step later: x_j -> x_{j+1}, u_j -> u_{j+1}."""
+    return expr.subs(
+        {
+            **{_xs[j]: _xs[j + 1] for j in range(T + 3)},
+            **{_us[j]: _us[j + 1] for j in range(T + 3)},
+        },
+        simultaneous=True,
+    )
+
+
+def _cost_at_k(k):  # the notes' cost at time k: sum_{l=1}^T g(x_{k+l}, u_{k+l})
+    return sum(_g(_xs[k + ell], _us[k + ell]) for ell in range(1, T + 1))
+
+
+def printed_2_2_horizon():  # sum_l g(x_{kbar+1}, u_{kbar+l}) is the time-k cost shifted by one
+    kbar = 1
+    printed = sum(_g(_xs[kbar + 1], _us[kbar + ell]) for ell in range(1, T + 1))
+    return sp.expand(printed - _shift(_cost_at_k(0))) == 0
+
+
+def corrected_2_2_horizon():  # sum_l g(x_{kbar+l}, u_{kbar+l}) is
+    kbar = 1
+    corrected = sum(_g(_xs[kbar + ell], _us[kbar + ell]) for ell in range(1, T + 1))
+    return sp.expand(corrected - _shift(_cost_at_k(0))) == 0
 
 
 def test_erratum_e2_2_horizon_index():
-    # The cost at time k+1 must be the cost at time k with every index shifted by one.
-    # Build a predicted trajectory and compare the two printed forms against the shift.
-    rng = np.random.default_rng(0)
-    T = 5
-    x = rng.normal(size=T + 3)
-    u = rng.normal(size=T + 3)
+    assert printed_2_2_horizon() is False and corrected_2_2_horizon() is True
 
-    def g(xk, uk):
-        return xk**2 + uk**2
 
-    def cost_at(k):  # the notes' cost at time k: sum_{l=1}^T g(x_{k+l}, u_{k+l})
-        return sum(g(x[k + ell], u[k + ell]) for ell in range(1, T + 1))
+def _first_input(cost, inputs):
+    """The minimiser's first input of a convex quadratic cost (stationary point)."""
+    sol = sp.solve([sp.diff(cost, u) for u in inputs], inputs, dict=True)
+    assert len(sol) == 1
+    return sp.simplify(sol[0][inputs[0]])
 
-    kbar = 1
-    printed = sum(g(x[kbar + 1], u[kbar + ell]) for ell in range(1, T + 1))
-    corrected = sum(g(x[kbar + ell], u[kbar + ell]) for ell in range(1, T + 1))
-    assert np.isclose(corrected, cost_at(kbar))
-    assert not np.isclose(printed, cost_at(kbar))
-    # symbolically: the printed sum holds x_{kbar+1} T times and no other state
-    xs, us = sp.symbols("x0:8"), sp.symbols("u0:8")
-    printed_sym = sum(xs[kbar + 1] ** 2 + us[kbar + ell] ** 2 for ell in range(1, T + 1))
-    assert sp.expand(printed_sym).coeff(xs[kbar + 1] ** 2) == T
-    assert not {xs[kbar + ell] for ell in range(2, T + 1)} & printed_sym.free_symbols
+
+def _rollout(a, b, x0, inputs):
+    xs = [x0]
+    for u in inputs:
+        xs.append(a * xs[-1] + b * u)
+    return xs
+
+
+_a, _b, _r, _xk = sp.symbols("a b r x_k", positive=True)
+_u4 = sp.symbols("u0:4", real=True)
+
+
+def printed_2_2_unweighted():  # printed cost over u_[k, k+T]: the input weight shapes u_k*
+    xs = _rollout(_a, _b, _xk, _u4)
+    printed = sum(xs[ell] ** 2 + _r * _u4[ell] ** 2 for ell in range(1, T + 1))
+    return _r in _first_input(printed, list(_u4)).free_symbols
+
+
+def corrected_2_2_unweighted():  # corrected cost over u_[k, k+T-1]: it does
+    xs = _rollout(_a, _b, _xk, _u4[:T])
+    corrected = sum(xs[ell] ** 2 + _r * _u4[ell] ** 2 for ell in range(T))
+    return _r in _first_input(corrected, list(_u4[:T])).free_symbols
+
+
+def _two_forms(T2=2):
+    vals = {_a: sp.Rational(6, 5), _b: sp.Rational(1, 2), _r: sp.Rational(3, 10), _xk: 1}
+    us = list(_u4[:T2])
+    xs = [x.subs(vals) for x in _rollout(_a, _b, _xk, us)]
+    rv = vals[_r]
+    corrected = sum(xs[ell] ** 2 + rv * us[ell] ** 2 for ell in range(T2))
+    shifted = sum(xs[ell] ** 2 + rv * us[ell - 1] ** 2 for ell in range(1, T2 + 1))
+    return corrected, shifted, xs, us
+
+
+def printed_2_2_equivalent():  # the old row: "equivalently sum_{l=1}^T g(x_{k+l}, u_{k+l-1})"
+    corrected, shifted, _, us = _two_forms()
+    return _first_input(corrected, us) == _first_input(shifted, us)
+
+
+def corrected_2_2_equivalent():  # shifted form = corrected + terminal q(x_{k+T}) - q(x_k)
+    corrected, shifted, xs, _ = _two_forms()
+    return sp.expand(shifted - (corrected + xs[-1] ** 2 - xs[0] ** 2)) == 0
 
 
 def test_erratum_e2_2_applied_input_unweighted():
-    a, b, r, x0 = sp.symbols("a b r x0", positive=True)
-    u = sp.symbols("u0:4", real=True)  # u_k, u_{k+1}, u_{k+2}, u_{k+3} (T = 3)
-    T = 3
-    xs = [x0]
-    for ell in range(T + 1):
-        xs.append(a * xs[-1] + b * u[ell])
-    g = [xs[ell] ** 2 + r * u[ell] ** 2 for ell in range(T + 1)]
+    assert printed_2_2_unweighted() is False and corrected_2_2_unweighted() is True
+    assert printed_2_2_equivalent() is False and corrected_2_2_equivalent() is True
+    corrected, shifted, _, us = _two_forms()
+    u_c, u_s = _first_input(corrected, us), _first_input(shifted, us)
+    assert u_c == sp.Rational(-12, 11) and round(float(u_c), 3) == -1.091  # the row's numbers
+    assert round(float(u_s), 3) == -1.435
+    # the printed problem is solved, with J = 0, by the dead-beat input, for every r
+    xs = _rollout(_a, _b, _xk, _u4)
+    printed = sum(xs[ell] ** 2 + _r * _u4[ell] ** 2 for ell in range(1, T + 1))
+    assert sp.simplify(_first_input(printed, list(_u4)) + _a * _xk / _b) == 0
 
-    # printed: sum_{l=1}^T g(x_{k+l}, u_{k+l}) over u_{[k, k+T]}
-    printed = sum(g[1 : T + 1])
-    assert u[0] not in sum(r * u[ell] ** 2 for ell in range(1, T + 1)).free_symbols
-    stationary = sp.solve([sp.diff(printed, ui) for ui in u], u, dict=True)
-    assert len(stationary) == 1
-    sol = stationary[0]
-    assert sp.simplify(sol[u[0]] + a * x0 / b) == 0  # dead beat, independent of r
-    assert all(sp.simplify(sol[ui]) == 0 for ui in u[1:])
-    assert sp.simplify(printed.subs(sol)) == 0  # J = 0: the global minimum, as J >= 0
-    assert r not in sp.simplify(sol[u[0]]).free_symbols
 
-    # corrected: sum_{l=0}^{T-1} g(x_{k+l}, u_{k+l}) over u_{[k, k+T-1]}
-    corrected = sum(g[0:T])
-    sol_c = sp.solve([sp.diff(corrected, ui) for ui in u[:T]], u[:T], dict=True)[0]
-    u0_c = sp.simplify(sol_c[u[0]])
-    assert r in u0_c.free_symbols  # the input weight now shapes the applied input
-    # and it equals the Riccati gain of the horizon-3 problem (numbers a=1.2, b=0.5, r=0.3)
-    vals = {a: sp.Rational(6, 5), b: sp.Rational(1, 2), r: sp.Rational(3, 10), x0: 1}
-    P = 0.0
-    for _ in range(T):
-        K = 0.5 * P * 1.2 / (0.3 + 0.25 * P)
-        P = 1 + 1.2 * P * (1.2 - 0.5 * K)
-    assert np.isclose(float(u0_c.subs(vals)), -K)
+# ------------------------------------------------------------------ 2.2 "stabilising"
+@cache
+def _receding_pole(horizon, terminal=0):
+    """Closed-loop pole of x+ = 2x + u under the receding-horizon law, by exact minimisation."""
+    us = sp.symbols(f"v0:{horizon}", real=True)
+    x = sp.Symbol("x", positive=True)
+    xs = _rollout(2, 1, x, us)
+    cost = sum(_g(xs[ell], us[ell]) for ell in range(horizon)) + terminal * xs[-1] ** 2
+    u0 = _first_input(cost, list(us))
+    gain = sp.simplify(u0 / x)
+    assert x not in gain.free_symbols  # a linear law u = -K x
+    return sp.nsimplify(sp.simplify(2 + gain)) if terminal == 0 else sp.simplify(2 + gain)
+
+
+def printed_2_2_stabilising():  # the notes' receding-horizon law stabilises for every horizon
+    return all(abs(_receding_pole(h)) < 1 for h in (1, 2, 3))
+
+
+def corrected_2_2_stabilising():  # with the terminal cost P x^2 of the DARE every horizon does
+    P = sp.Symbol("P", positive=True)
+    p_inf = [p for p in sp.solve(sp.Eq(P, 1 + 4 * P - 4 * P**2 / (1 + P)), P) if p.is_positive]
+    assert p_inf == [2 + sp.sqrt(5)]
+    return all(bool(abs(_receding_pole(h, p_inf[0])) < 1) for h in (1, 2, 3))
+
+
+def test_erratum_e2_2_stabilising():
+    assert printed_2_2_stabilising() is False and corrected_2_2_stabilising() is True
+    # the row's numbers: poles 2, 1, 1/2 for T = 1, 2, 3 (no terminal cost)
+    assert [_receding_pole(h) for h in (1, 2, 3)] == [2, 1, sp.Rational(1, 2)]
+
+
+CLAIMS = {
+    "1.2.2-last-step": [(printed_1_2_2, corrected_1_2_2)],
+    "2.2-horizon-index": [(printed_2_2_horizon, corrected_2_2_horizon)],
+    "2.2-applied-input-unweighted": [
+        (printed_2_2_unweighted, corrected_2_2_unweighted),
+        (printed_2_2_equivalent, corrected_2_2_equivalent),
+    ],
+    "2.2-stabilising": [(printed_2_2_stabilising, corrected_2_2_stabilising)],
+}

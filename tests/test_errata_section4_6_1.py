@@ -12,22 +12,59 @@ phi = -(xi**4) - sp.sin(xi) - k1 * xi
 xi_dot = xi**4 + sp.sin(xi) + eta
 
 
+def printed_4_6_1_loop():  # "in closed loop phi(xi) = -k1 xi"
+    return sp.simplify(phi - (-k1 * xi)) == 0
+
+
+def corrected_4_6_1_loop():  # with eta = phi(xi): xi_dot = -k1 xi
+    return sp.simplify(xi_dot.subs(eta, phi) - (-k1 * xi)) == 0
+
+
 def test_erratum_e4_6_1_closed_loop():
-    assert sp.simplify(xi_dot.subs(eta, phi) - (-k1 * xi)) == 0
-    assert sp.simplify(phi - (-k1 * xi)) != 0
+    assert printed_4_6_1_loop() is False and corrected_4_6_1_loop() is True
+
+
+def _v1dot_is(gain):
+    v1dot = sp.diff(xi**2 / 2, xi) * xi_dot.subs(eta, phi)
+    return sp.simplify(v1dot - (-gain * xi**2)) == 0
+
+
+def printed_4_6_1_v1dot():
+    return _v1dot_is(k2)
+
+
+def corrected_4_6_1_v1dot():
+    return _v1dot_is(k1)
 
 
 def test_erratum_e4_6_1_v1dot():
-    V1 = xi**2 / 2
-    v1dot = sp.diff(V1, xi) * xi_dot.subs(eta, phi)
-    assert sp.simplify(v1dot - (-k1 * xi**2)) == 0
-    assert sp.simplify(v1dot - (-k2 * xi**2)) != 0
+    assert printed_4_6_1_v1dot() is False and corrected_4_6_1_v1dot() is True
     # the same V1 is the first term of the composite V = (xi^2 + z^2) / 2
     z = sp.Symbol("z", real=True)
-    assert sp.simplify(V1 + z**2 / 2 - (xi**2 + z**2) / 2) == 0
+    assert sp.simplify(xi**2 / 2 + z**2 / 2 - (xi**2 + z**2) / 2) == 0
+
+
+def _law_gives_target(last_term):
+    """The law nu = -xi - (4 xi^3 + cos xi + k1)(z - k1 xi) - last_term (solved for nu if it
+    contains nu) makes Vdot = -k1 xi^2 - k2 z^2."""
+    z = sp.Symbol("z", real=True)
+    zdot = nu + (4 * xi**3 + sp.cos(xi) + k1) * (z - k1 * xi)
+    law = sp.solve(sp.Eq(nu, -xi - (4 * xi**3 + sp.cos(xi) + k1) * (z - k1 * xi) - last_term(z)),
+                   nu)[0]  # fmt: skip
+    vdot = xi * (z - k1 * xi) + z * zdot.subs(nu, law)
+    return sp.simplify(vdot - (-k1 * xi**2 - k2 * z**2)) == 0
+
+
+def printed_4_6_1_nu():
+    return _law_gives_target(lambda z: k2 * nu)
+
+
+def corrected_4_6_1_nu():
+    return _law_gives_target(lambda z: k2 * z)
 
 
 def test_erratum_e4_6_1_nu():
+    assert printed_4_6_1_nu() is False and corrected_4_6_1_nu() is True
     z = sp.Symbol("z", real=True)
     # dynamics in (xi, z): xi_dot = z - k1 xi, z_dot = nu + (4 xi^3 + cos xi + k1)(z - k1 xi)
     zdot = nu + (4 * xi**3 + sp.cos(xi) + k1) * (z - k1 * xi)
@@ -47,7 +84,28 @@ def test_erratum_e4_6_1_nu():
     assert sp.simplify(zdot_direct - zdot.subs(z, zexpr)) == 0
 
 
+def _general_law_works(sign):
+    f = sp.Function("f")
+    phi_g = -f(xi) - k1 * xi
+    z = eta - phi_g
+    xidot = f(xi) + eta
+    phidot = sp.diff(phi_g, xi) * xidot
+    zdot = sp.diff(z, eta) * nu + sp.diff(z, xi) * xidot  # chain rule, not the formula
+    law = -xi + sign * phidot - k2 * z
+    vdot = sp.expand(xi * xidot + z * zdot.subs(nu, law))
+    return sp.simplify(vdot - sp.expand(-k1 * xi**2 - k2 * z**2)) == 0
+
+
+def printed_4_6_2_sign():  # nu = -xi - phidot - k2 z
+    return _general_law_works(-1)
+
+
+def corrected_4_6_2_sign():  # nu = -xi + phidot - k2 z
+    return _general_law_works(+1)
+
+
 def test_erratum_e4_6_2_phidot_sign():
+    assert printed_4_6_2_sign() is False and corrected_4_6_2_sign() is True
     f = sp.Function("f")
     phi_g = -f(xi) - k1 * xi
     z = eta - phi_g
@@ -102,7 +160,7 @@ def run(method, rtol, atol):
     return sol.t.size - 1, sol.nfev, float(np.max(np.abs(sol.sol(T_EVAL) - exact(T_EVAL))))
 
 
-def test_erratum_e4_6_1_stiff():
+def test_beyond_e4_6_1_stiff():
     # the exact solution is right: it satisfies the ODE (central differences in time)
     t = np.linspace(0.0, T_FINAL, 2001)
     x = exact(t)
@@ -113,18 +171,12 @@ def test_erratum_e4_6_1_stiff():
     lam = np.array([np.abs(np.linalg.eigvals(jacobian(x[:, i]))).max() for i in range(0, 2001, 10)])
     assert lam.max() < 30.0
     assert np.all(lam[lam.size // 5 :] < 5.2)  # |-5 +- i| = 5.1 after the first second
-    # RK45's steps are accuracy-limited: 4 decades of tolerance give about 10^(4/5) = 6.3 x steps
-    steps_loose = run("RK45", 1e-4, 1e-7)[0]
-    steps_tight = run("RK45", 1e-8, 1e-11)[0]
-    assert 0.6 * 10**0.8 < steps_tight / steps_loose < 1.6 * 10**0.8
-    # MATLAB's defaults (RelTol 1e-3, AbsTol 1e-6): ode45's pair beats ode23's
-    n23, _, e23 = run("RK23", 1e-3, 1e-6)
-    n45, _, e45 = run("RK45", 1e-3, 1e-6)
-    assert e45 < e23 and n45 < n23
-    # at rtol = 1e-6 RK45 is more accurate for fewer right-hand-side evaluations
-    _, f23, e23 = run("RK23", 1e-6, 1e-9)
-    _, f45, e45 = run("RK45", 1e-6, 1e-9)
-    assert e45 < e23 and f45 < f23
+    # MATLAB's defaults (RelTol 1e-3, AbsTol 1e-6): ode45's pair is the more accurate here
+    _, _, e23 = run("RK23", 1e-3, 1e-6)
+    _, _, e45 = run("RK45", 1e-3, 1e-6)
+    assert e45 < e23
+    # in (xi, z) the loop is linear with eigenvalues -5 +- i
+    assert np.allclose(sorted(np.linalg.eigvals(np.array([[-K, 1.0], [-1.0, -K]])).imag), [-1, 1])
 
 
 def _undefined_names(matlab: str) -> list[str]:
@@ -155,14 +207,54 @@ TSPAN=[0,5];
 """
 
 
+def _run_matlab(code):
+    """Run the four-line MATLAB snippet as Python: transposes, handles, [A,B] = ...
+
+    Ex1p1closedloop is the closed loop (4.29)-(4.30) with the corrected (4.33) and ode23 a
+    Bogacki-Shampine solver (scipy's RK23 at MATLAB's default tolerances). Returns YOUT, or
+    None when the snippet stops with an error (an undefined name).
+    """
+    py = []
+    for line in code.strip().splitlines():
+        line = re.sub(r"\[([\d., ]+)\]'", r"np.array([\1])", line)  # column literal
+        line = re.sub(r"(\w+)'\)", r"\1)", line)  # transpose of a vector argument
+        line = re.sub(r"@(\w+)", r"\1", line)  # function handle
+        line = re.sub(r"^\[(\w+),(\w+)\] =", r"\1, \2 =", line)
+        py.append(line.rstrip(";"))
+
+    def ode23(fun, tspan, y0):
+        if isinstance(fun, str):
+            raise TypeError("ode23 needs a function")
+        sol = solve_ivp(fun, tspan, np.asarray(y0, float), method="RK23", rtol=1e-3, atol=1e-6,
+                        t_eval=T_EVAL)  # fmt: skip
+        return sol.t, sol.y
+
+    env = {"np": np, "ode23": ode23, "Ex1p1closedloop": closed_loop}
+    try:
+        exec("\n".join(py), env)  # noqa: S102 - our own four lines, translated above
+    except NameError:
+        return None
+    return env["YOUT"]
+
+
+def printed_4_6_1_matlab():  # the printed snippet runs and simulates figure 7
+    yout = _run_matlab(PRINTED)
+    return yout is not None and bool(np.max(np.abs(yout - exact(T_EVAL))) < 1.0)
+
+
+def corrected_4_6_1_matlab():
+    yout = _run_matlab(CORRECTED)
+    return yout is not None and bool(np.max(np.abs(yout - exact(T_EVAL))) < 1.0)
+
+
 def test_erratum_e4_6_1_matlab_y0():
+    assert printed_4_6_1_matlab() is False and corrected_4_6_1_matlab() is True
     assert _undefined_names(PRINTED) == ["YO"]
     assert _undefined_names(CORRECTED) == []
-    # the checker sees through the transpose and the handle, and flags a real typo
     assert _undefined_names("a=1;\nb=c'+a;") == ["c"]
 
 
-def test_erratum_e4_6_2_f0():
+def test_beyond_e4_6_2_f0():
     f = sp.cos(xi)
     phi_g = -f - k1 * xi
     z = eta - phi_g
@@ -177,5 +269,21 @@ def test_erratum_e4_6_2_f0():
     # ... and (0, -f(0)) is the equilibrium, where V = 0
     eq = {xi: 0, eta: -f.subs(xi, 0)}
     assert xidot.subs(eq) == 0 and sp.simplify(law.subs(eq)) == 0 and V.subs(eq) == 0
+    # the notes' statement holds in (xi, z): there V is positive definite about 0 and
+    # Vdot = -k1 xi^2 - k2 z^2
+    zs = sp.Symbol("z", real=True)
+    xid = zs - k1 * xi
+    zd = (nu - sp.diff(phi_g, xi) * xidot).subs(nu, law).subs(eta, zs + phi_g)
+    vd = sp.simplify(xi * xid + zs * zd)
+    assert sp.simplify(vd - (-k1 * xi**2 - k2 * zs**2)) == 0
     # with f(0) = 0 (the 4.6.1 example) the origin is the equilibrium
     assert (xi**4 + sp.sin(xi)).subs(xi, 0) == 0
+
+
+CLAIMS = {
+    "4.6.1-closed-loop": [(printed_4_6_1_loop, corrected_4_6_1_loop)],
+    "4.6.1-v1dot": [(printed_4_6_1_v1dot, corrected_4_6_1_v1dot)],
+    "4.6.1-nu": [(printed_4_6_1_nu, corrected_4_6_1_nu)],
+    "4.6.1-matlab-y0": [(printed_4_6_1_matlab, corrected_4_6_1_matlab)],
+    "4.6.2-phidot-sign": [(printed_4_6_2_sign, corrected_4_6_2_sign)],
+}

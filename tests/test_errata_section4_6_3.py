@@ -4,7 +4,35 @@ import numpy as np
 import sympy as sp
 
 
+def _polar_model_holds(angle):
+    """The notes' polar rates z1' = u1 cos z3, z2' = -u1 sin z3/z1 at a left-half-plane pose."""
+    from nlctrl_helpers.unicycle import derive_polar_dynamics
+
+    xv, yv, th, u1v = -1.2, 0.5, 0.4, 1.0
+    r = np.hypot(xv, yv)
+    xdot, ydot = u1v * np.cos(th), u1v * np.sin(th)
+    true = [(xv * xdot + yv * ydot) / r, (xv * ydot - yv * xdot) / r**2]
+    z2v = angle(yv, xv)
+    vals = {sp.Symbol("z1", real=True): r, sp.Symbol("z2", real=True): z2v}
+    vals[sp.Symbol("z3", real=True)] = z2v - th
+    vals[sp.Symbol("u1", real=True)] = u1v
+    rhs = derive_polar_dynamics()
+    return bool(np.allclose([float(rhs[0].subs(vals)), float(rhs[1].subs(vals))], true))
+
+
+def printed_4_6_3_atan2():
+    return _polar_model_holds(lambda y, x: np.arctan(y / x))
+
+
+def corrected_4_6_3_atan2():
+    return _polar_model_holds(np.arctan2)
+
+
+CLAIMS = {"4.6.3-atan2": [(printed_4_6_3_atan2, corrected_4_6_3_atan2)]}
+
+
 def test_erratum_e4_6_3_atan2():
+    assert printed_4_6_3_atan2() is False and corrected_4_6_3_atan2() is True
     xc, yc = -1.0, 1.0  # second quadrant: true polar angle 3 pi / 4
     assert np.isclose(np.arctan2(yc, xc), 3 * np.pi / 4)
     assert not np.isclose(np.arctan(yc / xc), 3 * np.pi / 4)
@@ -25,7 +53,7 @@ def test_erratum_e4_6_3_atan2():
     _polar_rates_flip_sign_with_arctan()
 
 
-def test_erratum_e4_6_3_claim():
+def test_beyond_e4_6_3_claim():
     z1, z2, z3 = sp.symbols("z1 z2 z3", real=True)
     u1 = -z1 * sp.cos(z3)
     ut = z3 + (z2 + z3) * sp.cos(z3) * sp.sin(z3) / z3
@@ -33,7 +61,7 @@ def test_erratum_e4_6_3_claim():
     z2d = -u1 * sp.sin(z3) / z1
     z3d = -u1 * sp.sin(z3) / z1 - ut
     vdot = z1 * z1d + z2 * z2d + z3 * z3d
-    assert sp.simplify(vdot - (-((z1 * sp.cos(z3)) ** 2) - z3**2)) == 0
+    assert sp.simplify(vdot - (-((z1 * sp.cos(z3)) ** 2) - z3**2)) == 0  # the notes' Vdot: right
     # semi-definite only: Vdot = 0 at z1 = z3 = 0 for any z2
     at_z2_axis = sp.limit(sp.limit(vdot, z3, 0), z1, 0)
     assert at_z2_axis == 0

@@ -237,8 +237,10 @@ def errata(kind: str = "erratum") -> list[Erratum]:
 
     Examples
     --------
-    >>> all(r.is_erratum for r in errata("erratum")) and not any(r.is_erratum for r in errata("beyond"))
+    >>> all(r.is_erratum for r in errata("erratum"))
     True
+    >>> any(r.is_erratum for r in errata("beyond"))
+    False
     """
     if kind not in _KINDS:
         raise ValueError(f"kind must be one of {_KINDS}, got {kind!r}")
@@ -255,8 +257,8 @@ def errata_table(rows=None, kind: str = "erratum") -> str:
     --------
     >>> errata_table().splitlines()[0]
     '| id | notes section | where | the notes write | correct | why | verdict | checked by |'
-    >>> errata_table(kind="beyond").splitlines()[0]
-    '| id | notes section | where | the notes show (right) | going further | why | verdict | checked by |'
+    >>> errata_table(kind="beyond").splitlines()[0].split(" | ")[3:5]
+    ['the notes show (right)', 'going further']
     """
     rows = errata(kind) if rows is None else [r for r in rows if r.kind == kind]
 

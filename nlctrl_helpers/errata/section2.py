@@ -25,7 +25,8 @@ ERRATA = [
         category="index",
         notebook="02_optimisation_and_mpc",
         kind="erratum",
-        verdict='The printed sum holds one state, x_{k+1}, fixed for all T terms: it is not the cost at time k shifted by one.',
+        verdict="The printed sum holds one state, x_{k+1}, fixed for all T terms: it is not the "
+        "cost at time k shifted by one.",
     ),
     Erratum(
         id="2.2-applied-input-unweighted",
@@ -49,7 +50,8 @@ ERRATA = [
         category="index",
         notebook="02_optimisation_and_mpc",
         kind="erratum",
-        verdict='As printed the applied input u_k has no running cost, so the input weight never changes what is applied (dead beat for every r).',
+        verdict="As printed the applied input u_k has no running cost, so the input weight never "
+        "changes what is applied (dead beat for every r).",
     ),
     # Notes section 1 has no module of its own; its row lives here, with the other
     # pre-Lyapunov material (notebook 01 shows it).

@@ -14,7 +14,7 @@ ERRATA = [
         category="sign",
         notebook="03_adaptive_control",
         kind="erratum",
-        verdict='A sign error: the middle expression differs from the derivative by 2 a_m x_m.',
+        verdict="A sign error: the middle expression differs from the derivative by 2 a_m x_m.",
     ),
     Erratum(
         id="3.2.4-pole",
@@ -47,7 +47,8 @@ ERRATA = [
         category="further",
         notebook="03_adaptive_control",
         kind="beyond",
-        verdict="The notes claim stability, which V' = -a_m e_1^2 <= 0 does prove; the row adds e_1 -> 0 (Barbalat) and that k need not reach k*.",
+        verdict="The notes claim stability, which V' = -a_m e_1^2 <= 0 does prove; the row adds "
+        "e_1 -> 0 (Barbalat) and that k need not reach k*.",
     ),
     Erratum(
         id="3.3.1-theta2",
@@ -77,7 +78,7 @@ ERRATA = [
         category="typo",
         notebook="03_adaptive_control",
         kind="erratum",
-        verdict='Both printed laws update theta_1; theta_2 is never adapted.',
+        verdict="Both printed laws update theta_1; theta_2 is never adapted.",
     ),
     Erratum(
         id="3.3.1-poles",
@@ -92,7 +93,8 @@ ERRATA = [
         category="claim",
         notebook="03_adaptive_control",
         kind="erratum",
-        verdict="a_1, a_2 are polynomial coefficients, not poles, and the state of a second-order plant is (y, y').",
+        verdict="a_1, a_2 are polynomial coefficients, not poles, and the state of a second-order"
+        " plant is (y, y').",
     ),
     Erratum(
         id="3.3.1-perfect-tracking",
@@ -108,7 +110,8 @@ ERRATA = [
         category="further",
         notebook="03_adaptive_control",
         kind="beyond",
-        verdict='The controller does match the closed loop to the model exactly (perfect model following); the row adds how the initial mismatch decays.',
+        verdict="The controller does match the closed loop to the model exactly (perfect model "
+        "following); the row adds how the initial mismatch decays.",
     ),
     Erratum(
         id="3.3.2-filtered",

@@ -10,7 +10,8 @@ ERRATA = [
         section="4.1",
         location="second bullet of the intuitive explanation",
         notes_say="the function 'has everywhere a negative derivative with respect to time'",
-        correction=r"made precise in Theorems 4.2 and 4.3: $\dot V(x) < 0$ for every $x \neq 0$ near "
+        correction=r"made precise in Theorems 4.2 and 4.3: $\dot V(x) < 0$ for every $x \neq 0$ "
+        r"near "
         r"the equilibrium gives asymptotic stability, and $\dot V \le 0$ already gives "
         r"stability. At the equilibrium itself $\dot V(0) = 0$ for every $C^1$ candidate.",
         why=r"$f(0) = 0$ gives $\dot V(0) = \nabla V(0)\cdot f(0) = 0$; the semidefinite case "
@@ -18,7 +19,8 @@ ERRATA = [
         category="further",
         notebook=_NB,
         kind="beyond",
-        verdict="An informal bullet of the intuitive overview, right in the sense the notes make precise later; the row states it exactly (V' < 0 away from 0).",
+        verdict="An informal bullet of the intuitive overview, right in the sense the notes make "
+        "precise later; the row states it exactly (V' < 0 away from 0).",
     ),
     Erratum(
         id="4.2.2-pnorm-inf",
@@ -35,7 +37,8 @@ ERRATA = [
         category="claim",
         notebook=_NB,
         kind="erratum",
-        verdict='At p = infinity the printed sum formula is not a number; the infinity-norm is the max, its limit.',
+        verdict="At p = infinity the printed sum formula is not a number; the infinity-norm is "
+        "the max, its limit.",
     ),
     Erratum(
         id="4.2.3-kl-s0",
@@ -50,7 +53,8 @@ ERRATA = [
         category="claim",
         notebook=_NB,
         kind="erratum",
-        verdict='With s >= 0 no function is of class KL (beta(0, .) = 0 is not strictly decreasing), so the printed definition is empty.',
+        verdict="With s >= 0 no function is of class KL (beta(0, .) = 0 is not strictly "
+        "decreasing), so the printed definition is empty.",
     ),
     Erratum(
         id="4.2.4-def8-uniform",
@@ -67,7 +71,8 @@ ERRATA = [
         category="claim",
         notebook=_NB,
         kind="erratum",
-        verdict="Uniform stability plus (non-uniform) attractivity is not uniform asymptotic stability: x' = -x/(1+t) has both and is not UAS.",
+        verdict="Uniform stability plus (non-uniform) attractivity is not uniform asymptotic "
+        "stability: x' = -x/(1+t) has both and is not UAS.",
     ),
     Erratum(
         id="4.2.4-def9-t0",
@@ -84,15 +89,18 @@ ERRATA = [
         category="typo",
         notebook=_NB,
         kind="erratum",
-        verdict="With exp(-b t) the bound fails at t = t_0 for late t_0, so even x' = -x would not be exponentially stable.",
+        verdict="With exp(-b t) the bound fails at t = t_0 for late t_0, so even x' = -x would "
+        "not be exponentially stable.",
     ),
     Erratum(
         id="4.2.4-hierarchy",
         section="4.2.4",
         location="sentence after Definition 9",
-        notes_say="exponentially stable is stronger than asymptotically stable, 'which is stronger than "
+        notes_say="exponentially stable is stronger than asymptotically stable, "
+        "'which is stronger than "
         "stable and attractive'",
-        correction="by Definition 8, asymptotically stable *is* stable and attractive, and it is strictly "
+        correction="by Definition 8, asymptotically stable *is* stable and attractive, and it is "
+        "strictly "
         "stronger than either property alone (attractive does not even imply stable). Every "
         "implication in the chain is strict:",
         why=r"Separating examples: $\dot x_1 = x_2, \dot x_2 = -x_1$ is stable, not attractive; "
@@ -101,7 +109,8 @@ ERRATA = [
         category="further",
         notebook=_NB,
         kind="beyond",
-        verdict="Read as 'stronger than stable, and than attractive' the sentence is right; the row gives the separating examples.",
+        verdict="Read as 'stronger than stable, and than attractive' the sentence is right; the "
+        "row gives the separating examples.",
     ),
     Erratum(
         id="4.2.4-thm41-t0",
@@ -121,7 +130,8 @@ ERRATA = [
         category="index",
         notebook=_NB,
         kind="erratum",
-        verdict='The printed quantifier ranges over t, which the bound quantifies again, and leaves t_0 unquantified; it must range over t_0.',
+        verdict="The printed quantifier ranges over t, which the bound quantifies again, and "
+        "leaves t_0 unquantified; it must range over t_0.",
     ),
     Erratum(
         id="4.3-thm42-strict",
@@ -138,7 +148,8 @@ ERRATA = [
         category="claim",
         notebook=_NB,
         kind="erratum",
-        verdict="V'(t, 0) = 0 for every C1 lpdf, so the printed hypothesis V' < 0 on all of B_r can never hold and the theorem says nothing.",
+        verdict="V'(t, 0) = 0 for every C1 lpdf, so the printed hypothesis V' < 0 on all of B_r "
+        "can never hold and the theorem says nothing.",
     ),
     Erratum(
         id="4.3-thm43-decrescent",
@@ -158,7 +169,8 @@ ERRATA = [
         category="claim",
         notebook=_NB,
         kind="erratum",
-        verdict="For V(t, x) the printed hypotheses hold for Massera's system, whose origin is not attractive: decrescence is needed.",
+        verdict="For V(t, x) the printed hypotheses hold for Massera's system, whose origin is "
+        "not attractive: decrescence is needed.",
     ),
     Erratum(
         id="4.4-lyap-eq",
@@ -171,7 +183,8 @@ ERRATA = [
         category="typo",
         notebook=_NB,
         kind="erratum",
-        verdict="AP + A'P = -Q has, for a Hurwitz A, a solution that is not positive definite; the derivative of x'Px gives A'P + PA.",
+        verdict="AP + A'P = -Q has, for a Hurwitz A, a solution that is not positive definite; "
+        "the derivative of x'Px gives A'P + PA.",
     ),
     Erratum(
         id="4.4.1-setup",
@@ -190,7 +203,8 @@ ERRATA = [
         category="typo",
         notebook=_NB,
         kind="erratum",
-        verdict="Time-variance, f(0) - 0, A without 'at 0', and (4.15) called continuity: (4.15) is differentiability, which |x| lacks.",
+        verdict="Time-variance, f(0) - 0, A without 'at 0', and (4.15) called continuity: (4.15) "
+        "is differentiability, which |x| lacks.",
     ),
     Erratum(
         id="4.4.1-proof-bound",
@@ -211,7 +225,8 @@ ERRATA = [
         category="derivation",
         notebook=_NB,
         kind="erratum",
-        verdict="(4.15) gives ||f_1|| = o(||x||), not the printed quadratic bound; V' is negative (not positive) definite, and only locally.",
+        verdict="(4.15) gives ||f_1|| = o(||x||), not the printed quadratic bound; V' is negative"
+        " (not positive) definite, and only locally.",
     ),
     Erratum(
         id="4.5-def12-limit",
@@ -223,7 +238,7 @@ ERRATA = [
         category="typo",
         notebook=_NB,
         kind="erratum",
-        verdict='k -> 0 gives x_0, not convergence.',
+        verdict="k -> 0 gives x_0, not convergence.",
     ),
     Erratum(
         id="4.5-kl-decrease",
@@ -240,7 +255,8 @@ ERRATA = [
         category="further",
         notebook=_NB,
         kind="beyond",
-        verdict="'Decreases to 0' read as 'tends to 0' is right; the row adds that ||x_k|| need not decrease monotonically.",
+        verdict="'Decreases to 0' read as 'tends to 0' is right; the row adds that ||x_k|| need "
+        "not decrease monotonically.",
     ),
     Erratum(
         id="4.5-thm46-conclusion",
@@ -259,7 +275,8 @@ ERRATA = [
         category="further",
         notebook=_NB,
         kind="beyond",
-        verdict='The printed conclusion (stable) is true under the hypotheses; the row adds that they give global asymptotic stability.',
+        verdict="The printed conclusion (stable) is true under the hypotheses; the row adds that "
+        "they give global asymptotic stability.",
     ),
     Erratum(
         id="4.5-thm47-map",
@@ -273,7 +290,7 @@ ERRATA = [
         category="typo",
         notebook=_NB,
         kind="erratum",
-        verdict='f(t, x) = A x_k does not depend on its argument x, and the step is k, not t.',
+        verdict="f(t, x) = A x_k does not depend on its argument x, and the step is k, not t.",
     ),
     Erratum(
         id="4.5-thm47-norm",
@@ -292,7 +309,7 @@ ERRATA = [
         category="derivation",
         notebook=_NB,
         kind="erratum",
-        verdict='||Ax|| <= lambda_A ||x|| is false for non-normal A (||A e_2|| = 4.03 > 0.5 here).',
+        verdict="||Ax|| <= lambda_A ||x|| is false for non-normal A (||A e_2|| = 4.03 > 0.5 here).",
     ),
     Erratum(
         id="4.2.4-change-of-variables",

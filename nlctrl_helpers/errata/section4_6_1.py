@@ -17,7 +17,8 @@ ERRATA = [
         category="typo",
         notebook=_NB,
         kind="erratum",
-        verdict="phi(xi) = -k_1 xi is false (phi has the xi^4 + sin xi terms); the closed loop is xi' = -k_1 xi.",
+        verdict="phi(xi) = -k_1 xi is false (phi has the xi^4 + sin xi terms); the closed loop is"
+        " xi' = -k_1 xi.",
     ),
     Erratum(
         id="4.6.1-v1dot",
@@ -44,14 +45,15 @@ ERRATA = [
         category="typo",
         notebook=_NB,
         kind="erratum",
-        verdict='nu on both sides of (4.33): the last term must be -k_2 z.',
+        verdict="nu on both sides of (4.33): the last term must be -k_2 z.",
     ),
     Erratum(
         id="4.6.1-stiff",
         section="4.6.1",
         location="MATLAB simulation, figure 7",
         notes_say="'The problem is slightly stiff, so ode23 is more reliable than ode45.'",
-        correction=r"measured on this example: along the trajectory the Jacobian's eigenvalues stay "
+        correction=r"measured on this example: along the trajectory the Jacobian's eigenvalues "
+        r"stay "
         r"below 30 in magnitude (about 5 after the first second); in $(\xi, z)$ the loop is "
         r"linear with eigenvalues $-5 \pm i$; at MATLAB's default tolerances RK45 (the "
         r"Dormand-Prince pair of ode45) is more accurate here than RK23 (the Bogacki-Shampine "
@@ -61,7 +63,8 @@ ERRATA = [
         category="further",
         notebook=_NB,
         kind="beyond",
-        verdict="'Slightly stiff' and 'more reliable' are judgements (MATLAB's own advice for moderate stiffness), not false statements; the row measures them.",
+        verdict="'Slightly stiff' and 'more reliable' are judgements (MATLAB's own advice for "
+        "moderate stiffness), not false statements; the row measures them.",
     ),
     Erratum(
         id="4.6.1-matlab-y0",
@@ -77,7 +80,7 @@ ERRATA = [
         category="typo",
         notebook=_NB,
         kind="erratum",
-        verdict='YO (letter O) is undefined, so the printed MATLAB stops with an error.',
+        verdict="YO (letter O) is undefined, so the printed MATLAB stops with an error.",
     ),
     Erratum(
         id="4.6.2-phidot-sign",
@@ -93,7 +96,8 @@ ERRATA = [
         category="sign",
         notebook=_NB,
         kind="erratum",
-        verdict="z = eta - phi gives z' = nu - phi', so the printed +phi' (and the law built on it) has the wrong sign.",
+        verdict="z = eta - phi gives z' = nu - phi', so the printed +phi' (and the law built on "
+        "it) has the wrong sign.",
     ),
     Erratum(
         id="4.6.2-f0",
@@ -111,6 +115,7 @@ ERRATA = [
         category="further",
         notebook=_NB,
         kind="beyond",
-        verdict="In the notes' coordinates (xi, z) the origin is an equilibrium and the conclusion holds; the row adds what it means for (xi, eta) when f(0) != 0.",
+        verdict="In the notes' coordinates (xi, z) the origin is an equilibrium and the "
+        "conclusion holds; the row adds what it means for (xi, eta) when f(0) != 0.",
     ),
 ]

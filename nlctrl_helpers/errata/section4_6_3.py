@@ -17,13 +17,15 @@ ERRATA = [
         category="typo",
         notebook=_NB,
         kind="erratum",
-        verdict='arctan(y/x) gives the opposite angle for x < 0, and the printed polar rates then have the wrong sign.',
+        verdict="arctan(y/x) gives the opposite angle for x < 0, and the printed polar rates then"
+        " have the wrong sign.",
     ),
     Erratum(
         id="4.6.3-claim",
         section="4.6.3",
         location="conclusion",
-        notes_say=r"$\dot V = -(z_1\cos z_3)^2 - z_3^2$ 'and hence the controller system is stable'",
+        notes_say=r"$\dot V = -(z_1\cos z_3)^2 - z_3^2$ 'and hence the controller system is "
+        "stable'",
         correction=r"stable, yes; and the robot also reaches the goal, by LaSalle's invariance "
         r"principle: $\dot V$ vanishes on the whole line $z_1 = z_3 = 0$ (any $z_2$), and "
         r"there $\dot z_3 = -z_2$, so $z_3$ stays 0 only if $z_2 = 0$: the largest invariant "
@@ -37,6 +39,7 @@ ERRATA = [
         category="further",
         notebook=_NB,
         kind="beyond",
-        verdict="The notes claim stability, which V' <= 0 does prove; the row adds convergence by LaSalle.",
+        verdict="The notes claim stability, which V' <= 0 does prove; the row adds convergence by"
+        " LaSalle.",
     ),
 ]

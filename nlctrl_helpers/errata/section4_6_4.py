@@ -27,7 +27,8 @@ ERRATA = [
         category="index",
         notebook=_NB,
         kind="erratum",
-        verdict='The printed matrix has no rotational blocks and the wrong size (N x 6 for 2N rows).',
+        verdict="The printed matrix has no rotational blocks and the wrong size (N x 6 for 2N "
+        "rows).",
     ),
     Erratum(
         id="4.6.4-transpose",
@@ -62,7 +63,7 @@ ERRATA = [
         category="derivation",
         notebook=_NB,
         kind="erratum",
-        verdict='L^+ L is 6 x 6 and cannot multiply the 2N-vector e_k; the input gives L L^+ e_k.',
+        verdict="L^+ L is 6 x 6 and cannot multiply the 2N-vector e_k; the input gives L L^+ e_k.",
     ),
     Erratum(
         id="4.6.4-pd-claim",
@@ -80,7 +81,8 @@ ERRATA = [
         category="claim",
         notebook=_NB,
         kind="erratum",
-        verdict='For 2N > 6 the matrix (2-gamma) L L^+ has rank <= 6 < 2N: never positive definite.',
+        verdict="For 2N > 6 the matrix (2-gamma) L L^+ has rank <= 6 < 2N: never positive "
+        "definite.",
     ),
     Erratum(
         id="4.6.4-lemma-claim",
@@ -99,6 +101,7 @@ ERRATA = [
         category="claim",
         notebook=_NB,
         kind="erratum",
-        verdict="A strictly decreasing V_k can converge to a positive limit; the lemma's condition does not give e_k -> 0.",
+        verdict="A strictly decreasing V_k can converge to a positive limit; the lemma's "
+        "condition does not give e_k -> 0.",
     ),
 ]
