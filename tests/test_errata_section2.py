@@ -1,4 +1,4 @@
-"""Proofs of the section-1 and section-2 errata (feedforward, MPC).
+"""Proofs of the section-2 errata (MPC).
 
 Each erratum registers in ``CLAIMS`` pairs ``(printed, corrected)`` of callables: each
 returns True iff its claim holds on the row's concrete case. The row's test, and the
@@ -9,42 +9,6 @@ swap meta-test of ``test_errata.py``, require ``printed() is False`` and
 from functools import cache
 
 import sympy as sp
-
-# ------------------------------------------------------------------ 1.2.2 feedforward derivation
-_A, _B = sp.Matrix(2, 2, sp.symbols("a11 a12 a21 a22")), sp.Matrix(sp.symbols("b1 b2"))
-_r0, _r1 = sp.Matrix(sp.symbols("r0_1 r0_2")), sp.Matrix(sp.symbols("r1_1 r1_2"))
-_d0, _d1 = sp.Matrix(sp.symbols("d0_1 d0_2")), sp.Matrix(sp.symbols("d1_1 d1_2"))
-_ufb, _uff = sp.symbols("u_fb u_ff")
-_x0, _x1 = sp.Matrix(sp.symbols("x0_1 x0_2")), sp.Matrix(sp.symbols("x1_1 x1_2"))
-# the notes' four lines, each as "lhs - rhs" (zero when the line holds)
-_LINES = [
-    _x1 - (_A * _x0 + _B * (_ufb + _uff)),  # x(k+1) = Ax(k) + Bu(k), u = u_fb + u_ff
-    _x1 - (_A * _x0 + _B * (_ufb + _uff)),  # = Ax(k) + B(u_fb + u_ff)
-    (_r1 + _d1) - (_A * (_r0 + _d0) + _B * (_ufb + _uff)),  # r(k+1)+dx(k+1) = A(r+dx) + B(..)
-    _d1 - (_A * _d0 + _B * _ufb),  # dx(k+1) = A dx(k) + B u_fb(k)
-]
-_SUBST = {**dict(zip(_x0, _r0 + _d0, strict=True)), **dict(zip(_x1, _r1 + _d1, strict=True))}
-_RELATION = dict(zip(_r1, _A * _r0 + _B * _uff, strict=True))  # r(k+1) = A r(k) + B u_ff(k)
-
-
-def _step_is_identity(i, extra=None):
-    """Line i+1 is line i after x = r + dx (and ``extra``), identically in every symbol."""
-    diff = (_LINES[i + 1] - _LINES[i].subs(_SUBST)).subs(extra or {})
-    return sp.expand(diff) == sp.zeros(2, 1)
-
-
-def printed_1_2_2():  # "in the second last step we have used r(k+1) = Ar(k) + Bu_ff(k)"
-    return not _step_is_identity(1)  # the second last step needs the relation
-
-
-def corrected_1_2_2():  # the last step needs it, and it suffices there
-    return bool(not _step_is_identity(2) and _step_is_identity(2, _RELATION))
-
-
-def test_erratum_e1_2_2_last_step():
-    assert printed_1_2_2() is False and corrected_1_2_2() is True
-    assert sp.expand(_LINES[1] - _LINES[0]) == sp.zeros(2, 1)  # the first step rewrites u
-
 
 # ------------------------------------------------------------------ 2.2 receding-horizon costs
 T = 3
@@ -182,7 +146,6 @@ def test_erratum_e2_2_stabilising():
 
 
 CLAIMS = {
-    "1.2.2-last-step": [(printed_1_2_2, corrected_1_2_2)],
     "2.2-horizon-index": [(printed_2_2_horizon, corrected_2_2_horizon)],
     "2.2-applied-input-unweighted": [
         (printed_2_2_unweighted, corrected_2_2_unweighted),

@@ -5,6 +5,10 @@ Checked and found consistent (no row): the finite-horizon cost of 2.1,
 every decision ``u_1..u_T`` directly; its last input only moves ``x_{T+1}``, which is
 not costed, so without a terminal cost the optimal ``u_T`` is ``argmin_u g(x_T, u)``
 (zero for ``x^2 + u^2``), as in the Riccati recursion with ``P_{T+1} = 0``.
+
+Section 1 was read line by line too, and has no row: its feedforward algebra is right, and
+"in the second last step, we have used r(k+1) = Ar(k) + Bu_ff(k)" reads correctly as the
+second last *line*, to which the relation is applied to reach the last one.
 """
 
 from . import Erratum
@@ -52,26 +56,6 @@ ERRATA = [
         kind="erratum",
         verdict="As printed the applied input u_k has no running cost, so the input weight never "
         "changes what is applied (dead beat for every r).",
-    ),
-    # Notes section 1 has no module of its own; its row lives here, with the other
-    # pre-Lyapunov material (notebook 01 shows it).
-    Erratum(
-        id="1.2.2-last-step",
-        section="1.2.2",
-        location="state-space feedforward with feedback trim",
-        notes_say=r"'in the second last step, we have used that $r(k+1) = Ar(k) + Bu_{ff}(k)$'",
-        correction=r"the relation is used in the **last** step, from "
-        r"$r(k+1) + \delta x(k+1) = A(r(k) + \delta x(k)) + B(u_{fb}(k) + u_{ff}(k))$ to "
-        r"$\delta x(k+1) = A\delta x(k) + Bu_{fb}(k)$; the second last step only substitutes "
-        r"$x = r + \delta x$",
-        why=r"Substituting $x(k) = r(k) + \delta x(k)$ is an identity that holds for any $r$; "
-        r"cancelling $r(k+1)$ against $Ar(k) + Bu_{ff}(k)$ is where the feedforward design "
-        "enters, and it is the last step.",
-        category="index",
-        notebook="01_beyond_nominal_design",
-        kind="erratum",
-        verdict="The second last step is a substitution that needs no relation; the design "
-        "relation is what the last step uses.",
     ),
     Erratum(
         id="2.2-stabilising",
