@@ -237,7 +237,7 @@ def region_panel(backend: str = "auto") -> Panel:
                                  trajectories=[X0[:, [i, i]] for i in range(X0.shape[1])],
                                  ax=ax, legend=False, density=17)  # fmt: skip
         (cyc,) = ax.plot([], [], color="tab:purple", linewidth=2.0, label="basin boundary")
-        (ell,) = ax.plot([], [], color="tab:green", linewidth=2.0, label="V <= c (proved)")
+        (ell,) = ax.plot([], [], color="tab:green", linewidth=2.0, label="V <= c (sampled estimate)")
         (zero,) = ax.plot([], [], ":", color="k", linewidth=1.0, label="Vdot = 0")
         ax.legend(handles=[cyc, ell, zero], loc="upper right", fontsize="small")
         ax.set_title("reversed Van der Pol")
@@ -267,11 +267,11 @@ def region_panel(backend: str = "auto") -> Panel:
         tr = simulate_batch(system, X0, 10.0, params, method="RK45", rtol=1e-4, atol=1e-7,
                             escape_norm=10.0, n_points=200)  # fmt: skip
         art["pp"].set_trajectories(tr.x, tr.escaped)
-        return f"c = {est.c:.3g} (limited by {est.limited_by})"
+        return f"c = {est.c:.3g} (sampled estimate, limited by {est.limited_by})"
 
     return Panel({"mu": system.parameter("mu"), "q": (1.0, 0.1, 10.0, 0.1)}, setup,
-                 update, title="Where the linearisation's V still proves decrease",
-                 prompt="Change q: the proved ellipse changes shape but never fills the basin; "
+                 update, title="Where the linearisation's V still decreases (sampled)",
+                 prompt="Change q: the estimated ellipse changes shape but never fills the basin; "
                  "raise mu and watch both change.", backend=backend, dpi=_DPI,
                  figsize=(5.5, 4.8))  # fmt: skip
 
