@@ -237,7 +237,7 @@ def region_panel(backend: str = "auto") -> Panel:
                                  trajectories=[X0[:, [i, i]] for i in range(X0.shape[1])],
                                  ax=ax, legend=False, density=17)  # fmt: skip
         (cyc,) = ax.plot([], [], color="tab:purple", linewidth=2.0, label="basin boundary")
-        (ell,) = ax.plot([], [], color="tab:green", linewidth=2.0, label="V <= c (sampled estimate)")
+        (ell,) = ax.plot([], [], color="tab:green", linewidth=2.0, label="V <= c (sampled)")
         (zero,) = ax.plot([], [], ":", color="k", linewidth=1.0, label="Vdot = 0")
         ax.legend(handles=[cyc, ell, zero], loc="upper right", fontsize="small")
         ax.set_title("reversed Van der Pol")
