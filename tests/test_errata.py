@@ -67,15 +67,13 @@ def test_box_markdown_contains_both_versions():
 
 # ---------------------------------------------------------------- the two kinds, and the swap
 def _claim_modules():
-    import importlib.util
+    """The errata test modules, as pytest imports them (same module objects, shared caches)."""
+    import importlib
+    import sys
 
-    mods = []
-    for path in sorted(TESTS.glob("test_errata_*.py")):
-        spec = importlib.util.spec_from_file_location(f"_claims_{path.stem}", path)
-        mod = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(mod)
-        mods.append(mod)
-    return mods
+    if str(TESTS) not in sys.path:
+        sys.path.insert(0, str(TESTS))
+    return [importlib.import_module(path.stem) for path in sorted(TESTS.glob("test_errata_*.py"))]
 
 
 def _all_claims():
@@ -98,16 +96,17 @@ def test_every_erratum_registers_printed_and_corrected_claims():
     )
 
 
-def _verified(printed, corrected):
+def _verified(printed_value, corrected_value):
     """The erratum's verdict: the printed claim is false and the corrected one true."""
-    return printed() is False and corrected() is True
+    return printed_value is False and corrected_value is True
 
 
 @pytest.mark.parametrize("row_id", sorted(CLAIMS))
 def test_swap_meta_printed_false_corrected_true_and_swapping_fails(row_id):
     for printed, corrected in CLAIMS[row_id]:
-        assert _verified(printed, corrected), f"{row_id}: {printed.__name__} / {corrected.__name__}"
-        assert not _verified(corrected, printed), f"{row_id}: swapping the claims still passes"
+        p, c = printed(), corrected()  # each claim evaluated once
+        assert _verified(p, c), f"{row_id}: {printed.__name__} / {corrected.__name__}"
+        assert not _verified(c, p), f"{row_id}: swapping the claims still passes"
 
 
 def test_beyond_rows_are_not_errata():

@@ -69,12 +69,14 @@ _a, _b, _r, _xk = sp.symbols("a b r x_k", positive=True)
 _u4 = sp.symbols("u0:4", real=True)
 
 
+@cache  # evaluated once per process: the row test and the swap meta-test share it
 def printed_2_2_unweighted():  # printed cost over u_[k, k+T]: the input weight shapes u_k*
     xs = _rollout(_a, _b, _xk, _u4)
     printed = sum(xs[ell] ** 2 + _r * _u4[ell] ** 2 for ell in range(1, T + 1))
     return _r in _first_input(printed, list(_u4)).free_symbols
 
 
+@cache  # evaluated once per process: the row test and the swap meta-test share it
 def corrected_2_2_unweighted():  # corrected cost over u_[k, k+T-1]: it does
     xs = _rollout(_a, _b, _xk, _u4[:T])
     corrected = sum(xs[ell] ** 2 + _r * _u4[ell] ** 2 for ell in range(T))
@@ -91,11 +93,13 @@ def _two_forms(T2=2):
     return corrected, shifted, xs, us
 
 
+@cache  # evaluated once per process: the row test and the swap meta-test share it
 def printed_2_2_equivalent():  # the old row: "equivalently sum_{l=1}^T g(x_{k+l}, u_{k+l-1})"
     corrected, shifted, _, us = _two_forms()
     return _first_input(corrected, us) == _first_input(shifted, us)
 
 
+@cache  # evaluated once per process: the row test and the swap meta-test share it
 def corrected_2_2_equivalent():  # shifted form = corrected + terminal q(x_{k+T}) - q(x_k)
     corrected, shifted, xs, _ = _two_forms()
     return sp.expand(shifted - (corrected + xs[-1] ** 2 - xs[0] ** 2)) == 0
@@ -128,10 +132,12 @@ def _receding_pole(horizon, terminal=0):
     return sp.nsimplify(sp.simplify(2 + gain)) if terminal == 0 else sp.simplify(2 + gain)
 
 
+@cache  # evaluated once per process: the row test and the swap meta-test share it
 def printed_2_2_stabilising():  # the notes' receding-horizon law stabilises for every horizon
     return all(abs(_receding_pole(h)) < 1 for h in (1, 2, 3))
 
 
+@cache  # evaluated once per process: the row test and the swap meta-test share it
 def corrected_2_2_stabilising():  # with the terminal cost P x^2 of the DARE every horizon does
     P = sp.Symbol("P", positive=True)
     p_inf = [p for p in sp.solve(sp.Eq(P, 1 + 4 * P - 4 * P**2 / (1 + P)), P) if p.is_positive]

@@ -123,10 +123,12 @@ def _state_is_y_alone():
     return sp.simplify(sols[0] - sols[1]) == 0
 
 
+@cache  # evaluated once per process: the row test and the swap meta-test share it
 def printed_3_3_1_poles():  # y is the state and a1, a2 are the poles
     return _state_is_y_alone() and _poles_are([3, 2])
 
 
+@cache  # evaluated once per process: the row test and the swap meta-test share it
 def corrected_3_3_1_poles():  # (y, yd) is the state; poles (-a1 +- sqrt(a1^2 - 4 a2))/2
     return (not _state_is_y_alone()) and _poles_are(
         [(-3 + sp.sqrt(9 - 8)) / 2, (-3 - sp.sqrt(9 - 8)) / 2]
@@ -208,10 +210,12 @@ def _filtered_identity(u_sign, lhs_power):
     return sp.simplify(rhs - s**lhs_power * Ysol) == 0
 
 
+@cache  # evaluated once per process: the row test and the swap meta-test share it
 def printed_3_3_2_filtered():  # ydd = ..., u_f = -u/(s^2+2s+1)
     return _filtered_identity(-1, 2)
 
 
+@cache  # evaluated once per process: the row test and the swap meta-test share it
 def corrected_3_3_2_filtered():  # y = ..., u_f = +u/(s^2+2s+1)
     return _filtered_identity(+1, 0)
 

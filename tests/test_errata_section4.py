@@ -5,6 +5,8 @@ iff its claim holds on the row's concrete case; the row's test and the swap meta
 ``test_errata.py`` require ``printed() is False`` and ``corrected() is True``.
 """
 
+from functools import cache
+
 import numpy as np
 import scipy.linalg
 import sympy as sp
@@ -70,10 +72,12 @@ def _l_part_holds(s_values):
     )
 
 
+@cache  # evaluated once per process: the row test and the swap meta-test share it
 def printed_4_2_3():  # s exp(-t) is of class KL when beta(s, .) must be in L for each s >= 0
     return _l_part_holds([sp.Integer(0), sp.Symbol("s", positive=True)])
 
 
+@cache  # evaluated once per process: the row test and the swap meta-test share it
 def corrected_4_2_3():  # ... for each s > 0
     return _l_part_holds([sp.Symbol("s", positive=True)])
 
@@ -105,11 +109,13 @@ def _def8_example():
 
 # x' = -x/(1+t) is the textbook asymptotically stable system that is not *uniformly* so
 # (halving takes 1 + t0 seconds): a definition of UAS must reject it.
+@cache  # evaluated once per process: the row test and the swap meta-test share it
 def printed_4_2_4_def8():  # UAS := uniformly stable and attractive; rejects it
     us, att, _ = _def8_example()
     return us and not (us and att)
 
 
+@cache  # evaluated once per process: the row test and the swap meta-test share it
 def corrected_4_2_4_def8():  # UAS := uniformly stable and uniformly attractive; rejects it
     us, _, uatt = _def8_example()
     return us and not (us and uatt)
@@ -347,6 +353,7 @@ def _massera_attractive():
     return not bool(1 / g0_bound > sp.Rational(999, 1000))  # |x(n)| > 0.999 |x0| for all n
 
 
+@cache  # evaluated once per process: the row test and the swap meta-test share it
 def printed_4_3_thm43():  # the printed Theorem 4.3 (time-varying V) holds on Massera's system
     return (not _massera_hypotheses_hold()) or _massera_attractive()
 
@@ -357,6 +364,7 @@ def _massera_decrescent():
     return not (ratios[-1] > 1e12 and ratios[0] < ratios[1] < ratios[2])
 
 
+@cache  # evaluated once per process: the row test and the swap meta-test share it
 def corrected_4_3_thm43():  # the corrected theorem (decrescent V) is not contradicted by it
     return (not (_massera_hypotheses_hold() and _massera_decrescent())) or _massera_attractive()
 
@@ -416,10 +424,12 @@ def _has_linearisation(f):
     return sp.solve(one_sided, a) != []
 
 
+@cache  # evaluated once per process: the row test and the swap meta-test share it
 def printed_4_4_1_setup():  # (4.15) is continuity: the continuous |x| (f(0) = 0) satisfies it
     return _has_linearisation(sp.Abs(_xs))
 
 
+@cache  # evaluated once per process: the row test and the swap meta-test share it
 def corrected_4_4_1_setup():  # (4.15) is differentiability: C1 sin x does, with A = f'(0)
     return _has_linearisation(sp.sin(_xs)) and sp.limit((sp.sin(_xs) - _xs) / _xs, _xs, 0) == 0
 

@@ -1,6 +1,7 @@
 """Proofs of the 4.6.1-4.6.2 errata (backstepping)."""
 
 import re
+from functools import cache
 
 import numpy as np
 import sympy as sp
@@ -55,10 +56,12 @@ def _law_gives_target(last_term):
     return sp.simplify(vdot - (-k1 * xi**2 - k2 * z**2)) == 0
 
 
+@cache  # evaluated once per process: the row test and the swap meta-test share it
 def printed_4_6_1_nu():
     return _law_gives_target(lambda z: k2 * nu)
 
 
+@cache  # evaluated once per process: the row test and the swap meta-test share it
 def corrected_4_6_1_nu():
     return _law_gives_target(lambda z: k2 * z)
 
@@ -237,11 +240,13 @@ def _run_matlab(code):
     return env["YOUT"]
 
 
+@cache  # evaluated once per process: the row test and the swap meta-test share it
 def printed_4_6_1_matlab():  # the printed snippet runs and simulates figure 7
     yout = _run_matlab(PRINTED)
     return yout is not None and bool(np.max(np.abs(yout - exact(T_EVAL))) < 1.0)
 
 
+@cache  # evaluated once per process: the row test and the swap meta-test share it
 def corrected_4_6_1_matlab():
     yout = _run_matlab(CORRECTED)
     return yout is not None and bool(np.max(np.abs(yout - exact(T_EVAL))) < 1.0)

@@ -1,5 +1,7 @@
 """Proofs of the 4.6.3 errata (wheeled robot)."""
 
+from functools import cache
+
 import numpy as np
 import sympy as sp
 
@@ -20,10 +22,12 @@ def _polar_model_holds(angle):
     return bool(np.allclose([float(rhs[0].subs(vals)), float(rhs[1].subs(vals))], true))
 
 
+@cache  # evaluated once per process: the row test and the swap meta-test share it
 def printed_4_6_3_atan2():
     return _polar_model_holds(lambda y, x: np.arctan(y / x))
 
 
+@cache  # evaluated once per process: the row test and the swap meta-test share it
 def corrected_4_6_3_atan2():
     return _polar_model_holds(np.arctan2)
 

@@ -1,5 +1,7 @@
 """Proofs of the 4.6.4 errata (visual servoing)."""
 
+from functools import cache
+
 import numpy as np
 import scipy.linalg
 import sympy as sp
@@ -183,6 +185,7 @@ def test_erratum_e4_6_4_pd_claim():
     assert np.allclose(pinv_control(L, e, 1.0, dT), 0, atol=1e-10)
 
 
+@cache  # evaluated once per process: the row test and the swap meta-test share it
 def printed_4_6_4_lemma():
     """The condition at every step gives e_k -> 0: here V_k -> V_0 prod (1 - 2^-(k+2))^2.
 
@@ -194,6 +197,7 @@ def printed_4_6_4_lemma():
     return not bool(lower > 0)
 
 
+@cache  # evaluated once per process: the row test and the swap meta-test share it
 def corrected_4_6_4_lemma():  # a uniform decrease (pseudo-inverse, square L) gives e_k -> 0
     rng = np.random.default_rng(2)
     L, e = rng.normal(size=(6, 6)), rng.normal(size=6)
