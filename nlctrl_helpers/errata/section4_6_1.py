@@ -63,8 +63,8 @@ ERRATA = [
         category="further",
         notebook=_NB,
         kind="beyond",
-        verdict="'Slightly stiff' and 'more reliable' are judgements (MATLAB's own advice for "
-        "moderate stiffness), not false statements; the row measures them.",
+        verdict="'Slightly stiff' and 'more reliable' are judgements, not false statements; "
+        "the row measures them on this example.",
     ),
     Erratum(
         id="4.6.1-matlab-y0",
