@@ -157,7 +157,7 @@ def test_linearize_fills_removable_singularities_with_limits():
 
 
 def test_min_max_laws_evaluate_on_batches():
-    # a saturated law: sympy < 1.13 printed Min/Max so that arrays failed
+    # a saturated law: sympy <= 1.13.0 printed Min/Max so that arrays failed
     lim = Parameter("L", 3.0, 0.5, 10.0)
     s = SymbolicSystem([x], [sp.Max(-lim.symbol, sp.Min(lim.symbol, -10 * x))], params=[lim])
     f = s.numeric_rhs()
