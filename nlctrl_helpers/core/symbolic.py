@@ -6,7 +6,7 @@ wall-clock time of simplification by running it in a separate process that is
 killed when time is up, and they back every symbolic verdict with a numeric
 spot check at random points.
 
-* :func:`call_bounded` - run any function with a wall-clock time limit (the one
+* :func:`call_bounded` - run any function with a computing-time limit (the one
   time bound of the package; the exercise checks use it too).
 * :func:`bounded_simplify` - simplify with a time limit.
 * :func:`check_identity` - is ``expr == expected``? Returns an
@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import multiprocessing
 import pickle
+import signal
 import time
 import warnings
 import zlib
@@ -140,7 +141,13 @@ def _call_once(func, args):
     yield "value", func(*args)
 
 
-def _worker(generator, args, conn):  # pragma: no cover - runs in the child process
+def _worker(generator, args, conn, cpu_limit):  # pragma: no cover - runs in the child
+    if cpu_limit is not None:
+        # the bound counts this process's computing time, not the wall clock, so a busy
+        # machine does not stop the work earlier: the kernel ends the child (SIGPROF's
+        # default action) once it has used cpu_limit seconds of CPU, even inside C code
+        signal.signal(signal.SIGPROF, signal.SIG_DFL)
+        signal.setitimer(signal.ITIMER_PROF, cpu_limit)
     try:
         for item in generator(*args):
             conn.send(("item", item))
@@ -152,6 +159,15 @@ def _worker(generator, args, conn):  # pragma: no cover - runs in the child proc
             pass
     finally:
         conn.close()
+
+
+#: with a CPU-time bound, the wall clock only catches a child that stopped computing
+#: (blocked, sleeping, starved): it waits this many times the bound, plus a margin
+_WALL_FACTOR, _WALL_MARGIN = 10.0, 5.0
+
+
+#: POSIX (Linux, macOS) children get a CPU-time bound; elsewhere (Windows) the wall clock
+_CPU_TIMER = hasattr(signal, "setitimer") and hasattr(signal, "SIGPROF")
 
 
 def _context():
@@ -175,6 +191,11 @@ def _run_bounded(generator, args, timeout: float):
     generator yielded before the deadline, whether it ran to the end, and an
     error message if it raised.
 
+    On Linux and macOS the bound is the child's computing (CPU) time, so how busy
+    the machine is does not change the result; the wall clock then only catches a
+    child that stopped computing (``_WALL_FACTOR`` times the bound plus a margin).
+    On Windows the bound is the wall clock.
+
     A child process is the one time bound that works everywhere: in any thread
     (a ``SIGALRM`` timer only works in the main thread of a POSIX system), on
     Windows (``spawn``), and it really stops the work (an abandoned thread would
@@ -193,7 +214,8 @@ def _run_bounded(generator, args, timeout: float):
         # and is killed at the deadline, so a deadlock would only turn into a
         # timeout.
         warnings.filterwarnings("ignore", category=DeprecationWarning, message=".*fork.*")
-        proc = ctx.Process(target=_worker, args=(generator, args, sender), daemon=True)
+        cpu_limit = timeout if _CPU_TIMER else None
+        proc = ctx.Process(target=_worker, args=(generator, args, sender, cpu_limit), daemon=True)
         try:
             proc.start()
         except (pickle.PicklingError, AttributeError, TypeError):
@@ -203,7 +225,8 @@ def _run_bounded(generator, args, timeout: float):
             return _run_inline(generator, args)
     sender.close()
     items, finished, error = [], False, None
-    deadline = time.monotonic() + timeout
+    wall = timeout * _WALL_FACTOR + _WALL_MARGIN if cpu_limit is not None else timeout
+    deadline = time.monotonic() + wall
     try:
         while True:
             remaining = deadline - time.monotonic()
@@ -212,8 +235,10 @@ def _run_bounded(generator, args, timeout: float):
             try:
                 tag, payload = receiver.recv()
             except EOFError:
-                error = "the worker process ended unexpectedly"
-                break
+                proc.join(1.0)
+                if cpu_limit is None or proc.exitcode != -signal.SIGPROF:
+                    error = "the worker process ended unexpectedly"
+                break  # (ended by its CPU-time bound: not finished)
             if tag == "item":
                 items.append(payload)
             elif tag == "done":
@@ -231,11 +256,12 @@ def _run_bounded(generator, args, timeout: float):
 
 
 def call_bounded(func, args: Sequence = (), timeout: float = 5.0):
-    """Return ``func(*args)``, computed with a wall-clock time limit.
+    """Return ``func(*args)``, computed with a time limit.
 
     The call runs in a child process (``fork`` where available, else
-    ``spawn``) that is killed when ``timeout`` seconds have passed, so a
-    runaway computation (``sympy.simplify`` on an unlucky expression) stops
+    ``spawn``) that is ended when it has computed for ``timeout`` seconds (its CPU
+    time on Linux and macOS, so a busy machine gives the same verdict; the wall
+    clock on Windows), so a runaway computation (``sympy.simplify`` on an unlucky expression) stops
     and frees the CPU. It works in any thread and on every platform. Inside a
     daemonic worker process, or under ``spawn`` when ``func`` or ``args``
     cannot be pickled, the call runs inline without the bound. The result must
@@ -270,8 +296,8 @@ def call_bounded(func, args: Sequence = (), timeout: float = 5.0):
     >>> import math
     >>> call_bounded(math.factorial, (5,), timeout=10)
     120
-    >>> import time
-    >>> call_bounded(time.sleep, (5,), timeout=0.2)
+    >>> import itertools
+    >>> call_bounded(sum, (itertools.count(),), timeout=0.2)  # never ends: stopped
     Traceback (most recent call last):
     ...
     TimeoutError: the computation did not finish within 0.2 s
@@ -288,7 +314,7 @@ def call_bounded(func, args: Sequence = (), timeout: float = 5.0):
 
 
 def bounded_simplify(expr, timeout: float = 5.0):
-    """Simplify ``expr`` with a wall-clock time limit.
+    """Simplify ``expr`` with a time limit (see :func:`call_bounded`).
 
     The work runs in a child process (``fork`` where available, else
     ``spawn``; inside a daemonic worker process, which may not start children,

@@ -347,3 +347,19 @@ def test_check_identity_expand_first_is_a_proof_with_a_real_spot_check():
     assert res.holds and res.method == "symbolic" and res.n_points == 200
     wrong = check_identity((x + y) ** 2, x**2 + y**2, expand_first=True)
     assert not wrong.holds and wrong.method == "numeric" and wrong.counterexample
+
+
+@pytest.mark.skipif(not hasattr(__import__("signal"), "setitimer"), reason="POSIX CPU timer")
+def test_call_bounded_counts_computing_time_not_the_wall_clock():
+    import itertools
+    import time as _time
+
+    from nlctrl_helpers.core.symbolic import call_bounded
+
+    # waiting costs no computing time: a 0.6 s sleep fits a 0.3 s bound (a busy machine,
+    # which slows the child's clock, gives the same verdict as a quiet one)
+    assert call_bounded(_time.sleep, (0.6,), timeout=0.3) is None
+    start = _time.monotonic()
+    with pytest.raises(TimeoutError, match="did not finish within 0.3 s"):
+        call_bounded(sum, (itertools.count(),), timeout=0.3)  # computing: stopped
+    assert _time.monotonic() - start < 0.3 * 10 + 5 + 1  # never past the wall backstop
