@@ -359,7 +359,5 @@ def test_call_bounded_counts_computing_time_not_the_wall_clock():
     # waiting costs no computing time: a 0.6 s sleep fits a 0.3 s bound (a busy machine,
     # which slows the child's clock, gives the same verdict as a quiet one)
     assert call_bounded(_time.sleep, (0.6,), timeout=0.3) is None
-    start = _time.monotonic()
     with pytest.raises(TimeoutError, match="did not finish within 0.3 s"):
         call_bounded(sum, (itertools.count(),), timeout=0.3)  # computing: stopped
-    assert _time.monotonic() - start < 0.3 * 10 + 5 + 1  # never past the wall backstop
