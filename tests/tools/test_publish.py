@@ -171,3 +171,10 @@ def test_launch_links_follow_the_documented_patterns():
         launch_links("notebooks/a.ipynb", repo_url="git@github.com:u/r.git")
     with pytest.raises(ValueError, match="notebook must be a relative path"):
         launch_links("/abs/a.ipynb", repo_url="https://github.com/u/r")
+
+
+def test_readme_images_exist():
+    images = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", (ROOT / "README.md").read_text())
+    assert "docs/screenshots/book.png" in images and "docs/screenshots/panel.png" in images
+    for path in images:
+        assert (ROOT / path).is_file(), path
