@@ -25,9 +25,10 @@ Examples
 
 from __future__ import annotations
 
+import functools
 import warnings
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import scipy.linalg
@@ -601,16 +602,23 @@ def check_definite(
     from sampling the region: uniform points, points near the origin on
     log-spaced radii, points on the region's boundary and on the axes, and for
     the strict kinds a local minimisation on spheres through the lowest
-    samples (to find zero sets such as ``x = y`` of ``(x - y)**2``). Suspected
+    samples (to find zero sets such as ``x = y`` of ``(x - y)**2``) and a local
+    minimisation in the region from the lowest samples (to find isolated zeros
+    such as ``(2 pi, 0)`` of the pendulum's energy, and sign changes). Suspected
     violations are confirmed at 30 digits, so rounding noise is not reported
-    as a counterexample.
+    as a counterexample; a zero found numerically is also tested exactly at the
+    nearby multiple of ``pi`` or rational. A non-polynomial input is simplified
+    first (with a time limit), so cancelling terms such as the raw output of
+    :func:`lie_derivative` are recognised.
 
     Parameters
     ----------
     expr : sympy expression
         Scalar function of the states (and parameters).
-    states : sequence of sympy.Symbol
-        The variables; every other free symbol is a parameter.
+    states : sequence of sympy.Symbol, or a system
+        The variables; every other free symbol is a parameter. A system (anything
+        with ``.states``, as :func:`lie_derivative` accepts) gives its states, and its
+        parameters' defaults fill ``params``.
     kind : {"positive", "negative", "positive_semi", "negative_semi"}
         Which property to check.
     region : float or mapping, optional
@@ -618,8 +626,9 @@ def check_definite(
         ``{state: (low, high)}`` giving every state.
     params : mapping, optional
         Numeric values of the parameters (by name or symbol), needed for
-        sampling. Without them only a symbolic proof is possible (declare the
-        parameters ``positive=True`` etc.).
+        sampling. A parameter without a value but with a sign assumption
+        (``positive=True`` etc.) is sampled too, at 0.1, 1 and 10 (with its sign):
+        the verdict then holds for those values only.
     n_samples : int, optional
         Approximate number of sample points.
     seed : int, optional
@@ -647,12 +656,22 @@ def check_definite(
     (False, True)
     >>> check_definite((x - y) ** 2, [x, y], "positive_semi").holds
     True
+    >>> pend = 1 - sp.cos(x) + y**2 / 2
+    >>> res = check_definite(pend, [x, y], region={x: (-7, 7), y: (-1, 1)})
+    >>> res.holds, round(res.worst_point[x], 6)
+    (False, 6.283185)
     """
     if kind not in _DEFINITE_KINDS:
         raise ValueError(f"kind must be one of {sorted(_DEFINITE_KINDS)}, got {kind!r}")
     sign, strict = _DEFINITE_KINDS[kind]
     expr = _scalar(expr, "expr")
+    if _is_system(states):
+        defaults = dict(getattr(states, "param_defaults", {}) or {})
+        params = {**defaults, **_values_by_name(params)}
+        states = states.states
     states = _state_tuple(states)
+    if not expr.is_polynomial(*states):
+        expr = _simplified(expr)
     n_samples = int(finite_scalar(n_samples, "n_samples", low=10))
     reg = _parse_region(region, states)
     values = _values_by_name(params)
@@ -721,11 +740,14 @@ def check_definite(
                 f"no numeric values for {sorted(map(str, leftover))}",
                 certificate=certificate,
             )
-        raise ValueError(
-            f"no symbolic proof found, and sampling needs numeric values for "
-            f"{sorted(map(str, leftover))}: pass params={{...}} or declare them with "
-            "assumptions (e.g. positive=True)"
-        )
+        bare = sorted(str(p) for p in leftover if _sign_values(p) is None)
+        if bare:
+            raise ValueError(
+                f"no symbolic proof found, and sampling needs numeric values for {bare}: "
+                "pass params={...}, or declare them with a sign (e.g. positive=True) to "
+                "sample them"
+            )
+        return _over_parameter_draws(expr, states, kind, region, values, leftover, n_samples, seed)
 
     # ---- sampling
     rng = np.random.default_rng(seed)
@@ -755,6 +777,24 @@ def check_definite(
     if violation is None and strict and not decision:
         violation = _violation_on_shells(batch, sign * numeric, states, pts, sv, reg, rng)
         how += "; refined by minimising on spheres through the lowest samples"
+    if violation is None and not decision:
+        violation = _violation_by_local_min(batch, sign * numeric, states, pts, sv, reg, strict)
+        how += " and by local minimisation from the lowest samples"
+    if violation is not None:
+        near_zero = abs(violation[1]) <= 1e-9 * max(1.0, float(np.nanmax(np.abs(sv))))
+        exact = _exact_zero(numeric, states, violation[0]) if strict and near_zero else None
+        if exact is not None:
+            where = _fmt_point(_point_dict(states, violation[0]))
+            return result(
+                False,
+                "symbolic",
+                f"not {_KIND_TEXT[kind]}: it is exactly 0 at {exact} ~ {where}, not the "
+                "origin (an isolated zero found by local minimisation)",
+                certificate=f"exact zero at {exact}",
+                point=violation[0],
+                value=0.0,
+                counts=counts,
+            )
 
     if violation is not None:
         p, value = violation
@@ -807,6 +847,146 @@ def _confirmed_violation(signed, magnitude, states, pts, sv, mag, strict):
         value, size = hp[0].real, abs(hp[1])
         if (value <= 1e-15 * size) if strict else (value < -1e-15 * size):
             return pts[idx], value
+    return None
+
+
+@functools.lru_cache(maxsize=64)
+def _simplified(expr):
+    """``bounded_simplify`` with a 1 s limit (its best form on time-out), cached."""
+    try:
+        return bounded_simplify(expr, 1.0)
+    except SimplifyTimeout as exc:
+        return exc.best
+    except RuntimeError:
+        return expr
+
+
+def _sign_values(p):
+    """Sample values of a parameter from its sign assumption, or None without one."""
+    if p.is_positive:
+        return (0.1, 1.0, 10.0)
+    if p.is_negative:
+        return (-0.1, -1.0, -10.0)
+    if p.is_nonnegative:
+        return (0.0, 1.0, 10.0)
+    if p.is_nonpositive:
+        return (0.0, -1.0, -10.0)
+    return None
+
+
+def _over_parameter_draws(expr, states, kind, region, values, leftover, n_samples, seed):
+    """Check at every combination of sign-consistent values of the parameters in ``leftover``."""
+    import itertools
+
+    free = sorted(leftover, key=str)
+    combos = list(itertools.product(*(_sign_values(p) for p in free)))
+    if len(combos) > 27:
+        pick = np.random.default_rng(seed).choice(len(combos), 27, replace=False)
+        combos = [combos[i] for i in sorted(pick)]
+    per = max(200, n_samples // len(combos))
+    last = None
+    for combo in combos:
+        draw = {**values, **{p.name: v for p, v in zip(free, combo, strict=True)}}
+        res = check_definite(
+            expr, states, kind, region=region, params=draw, n_samples=per, seed=seed
+        )
+        shown = ", ".join(f"{p}={v:g}" for p, v in zip(free, combo, strict=True))
+        if not res.holds:
+            return replace(res, message=f"with {shown}: {res.message}")
+        last = res
+    names = ", ".join(map(str, free))
+    return replace(
+        last,
+        method="sampling" if last.method == "sampling" or combos else last.method,
+        message=(
+            f"holds for each of {len(combos)} sampled values of {names} (0.1, 1, 10 with their "
+            f"declared signs); last: {last.message}. Evidence for these values, not a proof"
+        ),
+    )
+
+
+def _simple_number(v: float, size: float):
+    """``v`` as 0, ``p/q`` or ``p/q * pi`` with ``q <= 12`` (within 1e-7), else None."""
+    if abs(v) <= 1e-6 * size:
+        return sp.S.Zero
+    for unit in (sp.S.One, sp.pi):
+        ratio = sp.Rational(v / float(unit)).limit_denominator(12)
+        if abs(float(ratio * unit) - v) <= 1e-7 * max(1.0, abs(v)):
+            return ratio * unit
+    return None
+
+
+def _exact_zero(expr, states, x):
+    """Return the simple exact point (a tuple) near ``x`` where ``expr`` is 0, or None."""
+    size = max(1.0, float(np.max(np.abs(x))))
+    exact = tuple(_simple_number(float(v), size) for v in x)
+    if any(v is None for v in exact) or not any(exact):
+        return None
+    # exact arithmetic: a Float coefficient would absorb a small residue
+    at = sp.nsimplify(expr, rational=True).xreplace(dict(zip(states, exact, strict=True)))
+    if at == 0:
+        return exact
+    try:
+        return exact if bounded_simplify(at, 2.0) == 0 else None
+    except (SimplifyTimeout, RuntimeError):
+        return None
+
+
+def _violation_by_local_min(batch, signed, states, pts, sv, reg, strict):
+    """Minimise the (sign-adjusted) value in the region from the lowest samples.
+
+    Returns ``(point, value)`` of a confirmed zero away from the origin (strict kinds)
+    or a confirmed negative value, else None.
+    """
+    from scipy.optimize import minimize
+
+    def num_fn(x):
+        out = batch(x)[:, 0]
+        return np.where(np.isfinite(out) & (np.abs(out.imag) < 1e-12), out.real, np.nan)
+
+    norms = np.linalg.norm(pts, axis=1)
+    away = norms >= 0.05 * reg.size
+    if not np.any(away):
+        return None
+    finite = np.isfinite(sv) & away
+    scale = float(np.nanmax(np.abs(sv[finite]))) if np.any(finite) else 0.0
+    if not scale > 0:
+        return None
+    by_value = np.argsort(np.where(finite, sv, np.inf))[:3]
+    by_ratio = np.argsort(np.where(finite, sv / np.maximum(norms, 1e-300) ** 2, np.inf))[:3]
+
+    def project(x):
+        if reg.is_ball:
+            r = np.linalg.norm(x)
+            return x if r <= reg.radius else x * (reg.radius / r)
+        return np.clip(x, reg.low, reg.high)
+
+    def objective(x):
+        value = num_fn(project(x)[None, :])[0]
+        return value if np.isfinite(value) else 1e300
+
+    n = pts.shape[1]
+    for idx in dict.fromkeys([*by_value.tolist(), *by_ratio.tolist()]):
+        if not finite[idx]:
+            continue
+        res = minimize(
+            objective,
+            pts[idx],
+            method="Nelder-Mead",
+            options={"xatol": 1e-11, "fatol": 1e-300, "maxiter": 100 * n},
+        )
+        x = project(res.x)
+        if np.linalg.norm(x) < 0.02 * reg.size:
+            continue  # slid to the origin's own zero
+        bad = res.fun <= 1e-12 * scale if strict else res.fun < -1e-12 * scale
+        if not bad:
+            continue
+        hp = high_precision([signed], states, x)
+        if hp is None:
+            continue
+        value = hp[0].real
+        if (value <= 1e-12 * scale) if strict else (value < -1e-12 * scale):
+            return x, value
     return None
 
 

@@ -444,3 +444,45 @@ def test_norm_is_not_a_lyapunov_function_for_non_normal_schur_matrix():
     # a quadratic V from the discrete Lyapunov equation does decrease
     quad = quadratic_lyapunov(A, discrete=True, states=[x, y])
     assert check_definite(difference(quad.V, field), [x, y], "negative").holds
+
+
+# ---- issue 20: isolated zeros, simplification, systems, declared parameters
+def test_pendulum_energy_isolated_zeros_are_counterexamples():
+    # Khalil, Example 4.2 style pendulum energy (g/l)(1 - cos x1) + x2^2/2: zero at (2 pi, 0)
+    V = 9.81 * (1 - sp.cos(x)) + y**2 / 2
+    res = check_definite(V, [x, y], region={x: (-7, 7), y: (-1, 1)})
+    assert not res.holds and res.method == "symbolic"
+    assert abs(res.worst_point[x]) == pytest.approx(2 * np.pi, abs=1e-6)
+    assert "2*pi" in res.message
+    # on |x1| < 2 pi it is positive definite (sampled evidence)
+    assert check_definite(V, [x, y], region={x: (-6, 6), y: (-1, 1)}).holds
+
+
+def test_sign_change_found_by_local_minimisation():
+    # negative only in a small ball around (0.8, 0.8)
+    bump = (x**2 + y**2) - 3 * sp.exp(-200 * ((x - 0.8) ** 2 + (y - 0.8) ** 2))
+    res = check_definite(bump, [x, y], region={x: (-1, 1), y: (-1, 1)}, n_samples=200)
+    assert not res.holds
+    assert res.worst_value < 0
+
+
+def test_raw_lie_derivative_with_cancelling_terms_is_simplified():
+    # pendulum without friction: Vdot = x2 sin x1 - sin x1 x2 (+ trig identities) == 0
+    vdot = sp.sin(x) * y + y * (-sp.sin(x)) * (sp.sin(x) ** 2 + sp.cos(x) ** 2)
+    res = check_definite(vdot, [x, y], "negative_semi", region=2)
+    assert res.holds and res.method == "symbolic"
+
+
+def test_system_accepted_and_declared_parameters_sampled():
+    from nlctrl_helpers.core.systems import Parameter, SymbolicSystem
+
+    k = Parameter(sp.Symbol("k"), 2.0, 0.1, 5.0)
+    sysm = SymbolicSystem([x, y], [y, -k.symbol * sp.sin(x)], params=[k])
+    V = k.symbol * (1 - sp.cos(x)) + y**2 / 2
+    assert check_definite(V, sysm, region=2).holds  # k from the system's default
+    assert not check_definite(V, sysm, region=2, params={"k": -1.0}).holds
+    g = sp.Symbol("g", positive=True)
+    res = check_definite(g * (1 - sp.cos(x)) + y**2 / 2, [x, y], region=2)
+    assert res.holds and "sampled values of g" in res.message
+    res = check_definite(g * (1 - sp.cos(x)) + y**2 / 2, [x, y], region=7)
+    assert not res.holds
