@@ -40,7 +40,7 @@ from nlctrl_helpers.core.lyapunov import (
     jacobian_at,
     lie_derivative,
 )
-from nlctrl_helpers.core.symbolic import _run_bounded, _solve_once
+from nlctrl_helpers.core.symbolic import _run_bounded
 
 __all__ = [
     "Equilibria",
@@ -52,6 +52,32 @@ __all__ = [
 ]
 
 _PERIODIC = (sp.sin, sp.cos, sp.tan, sp.cot, sp.sec, sp.csc)
+
+
+_WARM = []
+
+
+def _warm_solver() -> None:
+    """Run a tiny ``sympy.solve`` once in this process.
+
+    sympy loads and caches much of its solver machinery on the first call (~0.3 s); the
+    bounded solves run in forked children, which start from this process's memory, so
+    without this every one of them would pay that cost again.
+    """
+    if not _WARM:
+        z = sp.Symbol("z")
+        sp.solve([sp.sin(z), sp.Symbol("w") - z**2], dict=True, check=False)
+        _WARM.append(True)
+
+
+def _solve_once(equations, unknowns):
+    """Yield sympy's solutions (``check=False``: the callers verify them, much faster)."""
+    yield "solve", sp.solve(equations, unknowns, dict=True, check=False)
+
+
+def _rationalise(expr):
+    """Replace every Float by the Rational of its decimal form (cheap, unlike nsimplify)."""
+    return expr.xreplace({a: sp.Rational(str(a)) for a in expr.atoms(sp.Float)})
 
 
 # --------------------------------------------------------------------------- regions
@@ -95,11 +121,19 @@ def _newton(fn, jac, X, low, high, n_iter: int = 60):
         for _ in range(n_iter):
             F = np.asarray(fn(X), dtype=float)  # (k, m)
             J = np.asarray(jac(X), dtype=float)  # (k, n, m)
-            step = np.einsum("mnk,km->nm", np.linalg.pinv(np.moveaxis(J, -1, 0)), F)
+            Jm = np.moveaxis(J, -1, 0)  # (m, k, n)
+            try:
+                if Jm.shape[1] != Jm.shape[2]:
+                    raise np.linalg.LinAlgError
+                step = np.linalg.solve(Jm, F.T[:, :, None])[:, :, 0].T
+            except np.linalg.LinAlgError:
+                step = np.einsum("mnk,km->nm", np.linalg.pinv(Jm), F)
             step = np.where(np.isfinite(step), step, 0.0)
             # at most a quarter of the box per iteration, so starts stay near their basin
             scale = np.maximum(1.0, np.max(np.abs(step) / (0.25 * span), axis=0))
             X = X - step / scale
+            if np.all(~np.isfinite(F) | (np.abs(step) <= 1e-14 * (1 + np.abs(X)))):
+                break
     return X
 
 
@@ -278,10 +312,11 @@ def equilibria(
     if n_grid < 2:
         raise ValueError(f"n_grid must be >= 2, got {n_grid}")
     # exact rationals where the numbers are floats that are really integers / simple ratios
-    f_exact = sp.Matrix([sp.nsimplify(e, rational=True) for e in f])
+    f_exact = sp.Matrix([_rationalise(e) for e in f])
     rational = _is_rational_system(f_exact, states)
     periodic = any(e.has(*_PERIODIC) for e in f_exact)
 
+    _warm_solver()
     items, finished, error = _run_bounded(_solve_once, (list(f_exact), list(states)), timeout)
     sym_points, sym_exact, continua = [], [], []
     if finished and error is None and items:
@@ -291,6 +326,13 @@ def equilibria(
                 continua.append({s: sol.get(s, s) for s in states})
                 continue
             num = [complex(sp.N(v, 30)) for v in values]
+            at = dict(zip(states, values, strict=True))
+            try:
+                gap = max(abs(complex(sp.N(e.xreplace(at), 30))) for e in f_exact)
+            except (TypeError, ValueError, ZeroDivisionError):
+                continue  # e.g. a zero denominator: not a solution
+            if not gap <= 1e-20 * (1 + max(abs(c) for c in num)):
+                continue
             if all(abs(c.imag) <= 1e-12 * max(1.0, abs(c)) for c in num):
                 sym_points.append([c.real for c in num])
                 sym_exact.append(tuple(values))
@@ -735,7 +777,7 @@ def lasalle(
     f, states, kind, _ = _numeric_setup(system, params, None, 0.0)
     if kind != "continuous":
         raise ValueError("lasalle needs a continuous-time system")
-    f = sp.Matrix([sp.nsimplify(e, rational=True) for e in f])
+    f = sp.Matrix([_rationalise(e) for e in f])
     V = sp.sympify(V)
     if V.free_symbols - set(states):
         raise ValueError(

@@ -923,7 +923,9 @@ def _exact_zero(expr, states, x):
     if any(v is None for v in exact) or not any(exact):
         return None
     # exact arithmetic: a Float coefficient would absorb a small residue
-    at = sp.nsimplify(expr, rational=True).xreplace(dict(zip(states, exact, strict=True)))
+    at = expr.xreplace({a: sp.Rational(str(a)) for a in expr.atoms(sp.Float)}).xreplace(
+        dict(zip(states, exact, strict=True))
+    )
     if at == 0:
         return exact
     try:
