@@ -5,6 +5,9 @@ first attribute access (``nlctrl_helpers.simulate`` imports
 :mod:`nlctrl_helpers.core.simulation` then), and python-control is only imported by the
 functions that need it.
 
+Every public name, with its signature and one line, is listed in ``api.md`` (generated
+by ``python -m nlctrl_helpers api``).
+
 Examples
 --------
 >>> import nlctrl_helpers as nh
@@ -36,6 +39,18 @@ _PUBLIC = {
     "solve_discrete_lyapunov": ("core.lyapunov", "solve_discrete_lyapunov"),
     "check_identity": ("core.symbolic", "check_identity"),
     "show_erratum": ("errata", "show_erratum"),
+    # analysis of systems beyond the notes (issue 20); the API page is api.md
+    "equilibria": ("core.analysis", "equilibria"),
+    "classify": ("core.analysis", "classify"),
+    "lasalle": ("core.analysis", "lasalle"),
+    "phase_portrait": ("widgets.phase_portrait", "phase_portrait"),
+    "difference": ("core.lyapunov", "difference"),
+    "quadratic_lyapunov": ("core.lyapunov", "quadratic_lyapunov"),
+    "jacobian_at": ("core.lyapunov", "jacobian_at"),
+    "decrease_region_estimate": ("core.lyapunov", "decrease_region_estimate"),
+    "region_of_attraction_estimate": ("core.lyapunov", "decrease_region_estimate"),
+    "bounded_simplify": ("core.symbolic", "bounded_simplify"),
+    "change_of_variables": ("core.symbolic", "change_of_variables"),
 }
 
 

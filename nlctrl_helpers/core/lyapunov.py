@@ -9,7 +9,9 @@
   :func:`solve_discrete_lyapunov` (``A'PA - P = -Q``), validated, and
   :func:`quadratic_lyapunov` which also builds ``V = x'Px``.
 * :func:`jacobian_at` and :func:`decrease_region_estimate` for the
-  linearisation-based region where a quadratic ``V`` keeps decreasing.
+  linearisation-based region where a quadratic ``V`` keeps decreasing: an estimate
+  of the region of attraction (also exported as
+  ``nlctrl_helpers.region_of_attraction_estimate``).
 
 Systems are duck-typed: anything with ``.states``, ``.rhs`` and ``.kind``
 (such as :class:`nlctrl_helpers.core.systems.SymbolicSystem`), or an explicit

@@ -6,6 +6,8 @@
     execute the notebooks on a temporary copy and render the static HTML book;
 ``python -m nlctrl_helpers errata``
     print the errata page (Markdown).
+``python -m nlctrl_helpers api``
+    print the API page (Markdown): every public name, its signature and first line.
 
 Examples
 --------
@@ -41,10 +43,16 @@ def main(argv=None) -> int:
     web.add_argument("--course", default="notebooks", help="course notebooks folder")
     web.add_argument("--out", default="build/html", help="output folder")
     sub.add_parser("errata", help="print the errata page (Markdown)")
+    sub.add_parser("api", help="print the API page of the public names (Markdown)")
     args = parser.parse_args(argv)
     if args.command == "my-copy":
         report = make_personal_copy(pathlib.Path(args.course), pathlib.Path(args.dest))
         print(report.summary(args.dest))
+        return 0
+    if args.command == "api":
+        from nlctrl_helpers.tools.api import api_markdown
+
+        sys.stdout.write(api_markdown())
         return 0
     if args.command == "errata":
         from nlctrl_helpers.tools.publish import errata_markdown
