@@ -41,6 +41,7 @@ NOTES_ORDER = [
     ("05_backstepping", "notes sections 4.6.1-4.6.2"),
     ("06_wheeled_robot", "notes section 4.6.3"),
     ("07_visual_servoing", "notes section 4.6.4"),
+    ("08_toolkit", "notes sections 4.1-4.5, on textbook problems beyond the notes"),
 ]
 
 WIDGET_MIME = "application/vnd.jupyter.widget-view+json"
