@@ -51,6 +51,7 @@ _PUBLIC = {
     "region_of_attraction_estimate": ("core.lyapunov", "decrease_region_estimate"),
     "bounded_simplify": ("core.symbolic", "bounded_simplify"),
     "change_of_variables": ("core.symbolic", "change_of_variables"),
+    "design_strict_feedback": ("core.backstepping", "design_strict_feedback"),
 }
 
 

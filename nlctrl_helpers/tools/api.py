@@ -26,6 +26,7 @@ SECTIONS = (
                            "solve_continuous_lyapunov", "solve_discrete_lyapunov",
                            "quadratic_lyapunov", "decrease_region_estimate",
                            "region_of_attraction_estimate", "lasalle")),
+    ("Control design", ("design_strict_feedback",)),
     ("Symbolic tools", ("check_identity", "bounded_simplify", "change_of_variables")),
     ("Notebooks", ("Panel", "plot_time_response", "show_erratum")),
 )  # fmt: skip
