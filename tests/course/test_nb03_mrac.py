@@ -87,3 +87,28 @@ def test_second_order_lyapunov_law_converges_at_a_gain_where_the_mit_rule_fails(
     assert tr.ok
     assert np.max(np.abs(tr["e"][-50:])) < 1e-3
     assert abs(tr["theta1"][-1] + 1) < 0.02 and abs(tr["theta2"][-1] - 1) < 0.02
+
+
+# ---- issue 20: any plant gain b of known sign (Slotine & Li, Section 8.3)
+@pytest.mark.parametrize("b", [-2.0, 0.5, 3.0])
+@pytest.mark.parametrize("reference", ["none", "sine"])
+def test_mrac_with_any_known_sign_gain_has_vdot_minus_am_e2(b, reference):
+    sysm = first_order_mrac(reference, b=b)
+    vdot = lie_derivative(mrac_lyapunov(reference != "none", b=b), sysm)
+    assert sp.simplify(vdot + S["a_m"] * (S["x"] - S["x_m"]) ** 2) == 0
+    # V is e^2/2 plus |b|/(2 gamma) times the squared gain errors: positive weights
+    V = sp.expand(mrac_lyapunov(reference != "none", b=b))
+    assert sp.simplify(V.coeff(S["k"], 2) - sp.nsimplify(abs(b)) / (2 * S["gamma"])) == 0
+    ideal = {S["k"]: (S["a"] + S["a_m"]) / sp.nsimplify(b), S["l"]: S["a_m"] / sp.nsimplify(b)}
+    assert sp.simplify(V.xreplace(ideal) - (S["x"] - S["x_m"]) ** 2 / 2) == 0
+
+
+def test_mrac_negative_gain_tracks_and_adapts():
+    tr = simulate(first_order_mrac(b=-2.0), [1.0, 0.5, 0.0], 30.0)
+    assert tr.ok and abs(tr["e"][-1]) < 1e-4
+    # the notes' system is unchanged without b
+    assert first_order_mrac() is first_order_mrac(b=None) or first_order_mrac().rhs == (
+        first_order_mrac(b=None).rhs
+    )
+    with pytest.raises(ValueError, match="b must be"):
+        first_order_mrac(b=0.0)

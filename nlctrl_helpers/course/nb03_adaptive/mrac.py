@@ -83,8 +83,23 @@ def first_order_parameters() -> list[Parameter]:
     ]
 
 
+def _plant_gain(b):
+    """``(b, sign)`` for a plant gain ``b`` (None: the notes' ``b = 1``)."""
+    if b is None:
+        return sp.S.One, 1
+    try:
+        value = float(b)
+    except (TypeError, ValueError):
+        raise ValueError(f"b must be a finite nonzero number, got {b!r}") from None
+    if not np.isfinite(value) or value == 0:
+        raise ValueError(f"b must be a finite nonzero number (its sign must be known), got {b!r}")
+    return sp.nsimplify(value), (1 if value > 0 else -1)
+
+
 @cache
-def first_order_mrac(reference: str = "none", track_dissipation: bool = False) -> SymbolicSystem:
+def first_order_mrac(
+    reference: str = "none", track_dissipation: bool = False, b=None
+) -> SymbolicSystem:
     """Build the first-order MRAC closed loop as a :class:`SymbolicSystem`.
 
     Parameters
@@ -97,6 +112,11 @@ def first_order_mrac(reference: str = "none", track_dissipation: bool = False) -
     track_dissipation : bool, optional
         Add a state ``q`` with ``qdot = a_m e^2``, so that ``V + q`` is constant
         along every solution (a numeric check of ``Vdot = -a_m e^2``).
+    b : float, optional
+        Plant input gain, ``xdot = a x + b u`` (beyond the notes, which have ``b = 1``):
+        any nonzero value whose **sign** is known. Only ``sign(b)`` enters the law
+        (``kdot = gamma sign(b) e x``, ``ldot = -gamma sign(b) e r``, Slotine & Li,
+        Section 8.3); the ideal gains become ``(a + a_m) / b`` and ``a_m / b``.
 
     Returns
     -------
@@ -110,24 +130,27 @@ def first_order_mrac(reference: str = "none", track_dissipation: bool = False) -
     ('x', 'x_m', 'k', 'l')
     >>> first_order_mrac().rhs[2]
     gamma*x*(x - x_m)
+    >>> first_order_mrac(b=-2.0).rhs[2]
+    -gamma*x*(x - x_m)
     """
     if reference not in REFERENCE_KINDS:
         raise ValueError(f"reference must be one of {REFERENCE_KINDS}, got {reference!r}")
     s = mrac_symbols()
     x, xm, k, ell, a, am, g = (s[n] for n in ("x", "x_m", "k", "l", "a", "a_m", "gamma"))
+    bb, sgn = _plant_gain(b)
     e = x - xm
-    outputs = {"e": e, "ktilde": k - (a + am)}
+    outputs = {"e": e, "ktilde": k - (a + am) / bb}
     if reference == "none":
         states = [x, xm, k]
         u = -k * x
-        rhs = [a * x + u, -am * xm, g * e * x]
+        rhs = [a * x + bb * u, -am * xm, sgn * g * e * x]
         r = sp.S.Zero
     else:
         r = reference_signal(reference, s["A"], s["omega"])
         states = [x, xm, k, ell]
         u = -k * x + ell * r
-        rhs = [a * x + u, -am * xm + am * r, g * e * x, -g * e * r]
-        outputs["ltilde"] = ell - am
+        rhs = [a * x + bb * u, -am * xm + am * r, sgn * g * e * x, -sgn * g * e * r]
+        outputs["ltilde"] = ell - am / bb
     outputs.update(u=u, r=r)
     if track_dissipation:
         states.append(s["q"])
@@ -143,11 +166,13 @@ def first_order_mrac(reference: str = "none", track_dissipation: bool = False) -
     )
 
 
-def mrac_lyapunov(with_reference: bool = False) -> sp.Expr:
+def mrac_lyapunov(with_reference: bool = False, b=None) -> sp.Expr:
     """``V = e^2/2 + ktilde^2/(2 gamma)`` (``+ ltilde^2/(2 gamma)`` with a reference).
 
     Written in the states and parameters of :func:`first_order_mrac`:
-    ``e = x - x_m``, ``ktilde = k - (a + a_m)``, ``ltilde = l - a_m``.
+    ``e = x - x_m``, ``ktilde = k - (a + a_m)``, ``ltilde = l - a_m``. With a plant gain
+    ``b`` (as in :func:`first_order_mrac`), ``ktilde = k - (a + a_m)/b``,
+    ``ltilde = l - a_m/b`` and the adaptation terms are weighted by ``|b|``.
 
     Examples
     --------
@@ -158,11 +183,12 @@ def mrac_lyapunov(with_reference: bool = False) -> sp.Expr:
     0
     """
     s = mrac_symbols()
+    bb, sgn = _plant_gain(b)
     e = s["x"] - s["x_m"]
-    kt = s["k"] - (s["a"] + s["a_m"])
-    V = e**2 / 2 + kt**2 / (2 * s["gamma"])
+    kt = s["k"] - (s["a"] + s["a_m"]) / bb
+    V = e**2 / 2 + sgn * bb * kt**2 / (2 * s["gamma"])
     if with_reference:
-        V += (s["l"] - s["a_m"]) ** 2 / (2 * s["gamma"])
+        V += sgn * bb * (s["l"] - s["a_m"] / bb) ** 2 / (2 * s["gamma"])
     return V
 
 
