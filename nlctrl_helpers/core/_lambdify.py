@@ -33,9 +33,9 @@ _NUMPY_FIXES = {"nl_maximum": _maximum, "nl_minimum": _minimum}
 
 
 def _swap_min_max(exprs):
-    if isinstance(exprs, (list, tuple)):
+    if isinstance(exprs, list | tuple):
         return type(exprs)(_swap_min_max(e) for e in exprs)
-    if isinstance(exprs, (sp.Basic, sp.MatrixBase)):
+    if isinstance(exprs, sp.Basic | sp.MatrixBase):
         return exprs.replace(sp.Max, _MAX).replace(sp.Min, _MIN)
     return exprs
 
