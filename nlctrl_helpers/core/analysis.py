@@ -34,13 +34,13 @@ import sympy as sp
 from nlctrl_helpers.core._lambdify import lambdify
 from nlctrl_helpers.core._validate import positive
 from nlctrl_helpers.core.lyapunov import (
-    _numeric_setup,
-    _parse_region,
     check_definite,
     jacobian_at,
     lie_derivative,
+    numeric_setup,
+    parse_region,
 )
-from nlctrl_helpers.core.symbolic import _run_bounded
+from nlctrl_helpers.core.symbolic import run_bounded
 
 __all__ = [
     "Equilibria",
@@ -81,7 +81,7 @@ def _rationalise(expr):
 
 
 # --------------------------------------------------------------------------- regions
-def _box(region, states) -> tuple[np.ndarray, np.ndarray, str]:
+def box_bounds(region, states) -> tuple[np.ndarray, np.ndarray, str]:
     """``(low, high, text)`` from a radius, a ``{state: (lo, hi)}`` mapping or pairs in order."""
     if region is None:
         region = 10.0
@@ -93,7 +93,7 @@ def _box(region, states) -> tuple[np.ndarray, np.ndarray, str]:
                 f"(low, high) pairs in state order, got {region!r}"
             )
         region = dict(zip(states, pairs, strict=True))
-    reg = _parse_region(region, states)
+    reg = parse_region(region, states)
     return reg.low.copy(), reg.high.copy(), reg.text.replace("ball ||x|| <=", "box |x_i| <=")
 
 
@@ -299,11 +299,11 @@ def equilibria(
     >>> [round(float(v / sp.pi.evalf()), 6) for v in eq.points[0]]
     [-2.0, -1.0, 0.0, 1.0, 2.0]
     """
-    f, states, kind, _ = _numeric_setup(system, params, u_eq, 0.0)
+    f, states, kind, _ = numeric_setup(system, params, u_eq, 0.0)
     if kind != "continuous":
         raise ValueError("equilibria needs a continuous-time system (x' = f(x))")
     n = len(states)
-    low, high, text = _box(region, states)
+    low, high, text = box_bounds(region, states)
     timeout = positive(timeout, "timeout")
     tol = positive(tol, "tol")
     if n_grid is None:
@@ -317,7 +317,7 @@ def equilibria(
     periodic = any(e.has(*_PERIODIC) for e in f_exact)
 
     _warm_solver()
-    items, finished, error = _run_bounded(_solve_once, (list(f_exact), list(states)), timeout)
+    items, finished, error = run_bounded(_solve_once, (list(f_exact), list(states)), timeout)
     sym_points, sym_exact, continua = [], [], []
     if finished and error is None and items:
         for sol in items[0][1]:
@@ -641,7 +641,7 @@ def _lasalle_branches(equations, f, states, timeout, steps, max_rounds):
     """Grow ``equations`` by Lie derivatives until the set is invariant; returns them or None."""
     eqs = list(equations)
     for round_ in range(max_rounds):
-        items, finished, error = _run_bounded(_solve_once, (eqs, list(states)), timeout)
+        items, finished, error = run_bounded(_solve_once, (eqs, list(states)), timeout)
         if not finished or error is not None or not items:
             steps.append(f"step {round_ + 2}: sympy.solve did not finish ({error or 'time limit'})")
             return None
@@ -774,7 +774,7 @@ def lasalle(
     from nlctrl_helpers.core.simulation import simulate_batch
     from nlctrl_helpers.core.systems import SymbolicSystem
 
-    f, states, kind, _ = _numeric_setup(system, params, None, 0.0)
+    f, states, kind, _ = numeric_setup(system, params, None, 0.0)
     if kind != "continuous":
         raise ValueError("lasalle needs a continuous-time system")
     f = sp.Matrix([_rationalise(e) for e in f])
@@ -783,7 +783,7 @@ def lasalle(
         raise ValueError(
             f"V must depend on the states only, it also has {V.free_symbols - set(states)}"
         )
-    low, high, text = _box(region, states)
+    low, high, text = box_bounds(region, states)
     time_sym = getattr(system, "time", None)
     autonomous = time_sym is None or not any(e.has(time_sym) for e in getattr(system, "rhs", f))
     steps = []
@@ -812,7 +812,7 @@ def lasalle(
         n_grid = max(3, int(round(600 ** (1.0 / len(states)))))
         pts = _numeric_zeros(invariant, states, low, high, n_grid, 1e-9)
         points, _ = _dedupe(pts, float(np.max(high - low)), [None] * pts.shape[1])
-        sols = _run_bounded(_solve_once, (invariant, list(states)), timeout)[0]
+        sols = run_bounded(_solve_once, (invariant, list(states)), timeout)[0]
         families = any(
             any(sp.sympify(v).free_symbols & set(states) for v in sol.values())
             or len(sol) < len(states)

@@ -277,7 +277,7 @@ class _Region:
         return float(np.min(t))
 
 
-def _parse_region(region, states) -> _Region:
+def parse_region(region, states) -> _Region:
     n = len(states)
     if region is None:
         region = 1.0
@@ -675,7 +675,7 @@ def check_definite(
     if not expr.is_polynomial(*states):
         expr = _simplified(expr)
     n_samples = int(finite_scalar(n_samples, "n_samples", low=10))
-    reg = _parse_region(region, states)
+    reg = parse_region(region, states)
     values = _values_by_name(params)
     numeric = _substitute_params(expr, values)
     leftover = numeric.free_symbols - set(states)
@@ -1293,7 +1293,7 @@ def _nice(M: np.ndarray) -> sp.Matrix:
 
 
 # --------------------------------------------------------------------------- linearisation
-def _numeric_setup(system, params, u_eq, t):
+def numeric_setup(system, params, u_eq, t):
     """Return ``(f, states, kind, subs)`` with every non-state symbol given a number."""
     if _is_system(system):
         f, states = _column(system.rhs), _state_tuple(system.states)
@@ -1385,7 +1385,7 @@ def jacobian_at(
     array([[ 0.,  1.],
            [-1., -1.]])
     """
-    f, states, kind, _ = _numeric_setup(system, params, u_eq, t)
+    f, states, kind, _ = numeric_setup(system, params, u_eq, t)
     x_eq = finite_array(x_eq, "x_eq", shape=(len(states),))
     at = {s: sp.Float(v) for s, v in zip(states, x_eq, strict=True)}
     _check_equilibrium(f, states, kind, x_eq, tol)
@@ -1544,7 +1544,7 @@ def decrease_region_estimate(
     >>> est.limited_by, round(est.c, 6)
     ('violation', 1.0)
     """
-    f, states, kind, _ = _numeric_setup(system, params, u_eq, 0.0)
+    f, states, kind, _ = numeric_setup(system, params, u_eq, 0.0)
     n = len(states)
     P = square_matrix(P, "P")
     if P.shape != (n, n):

@@ -184,7 +184,7 @@ def _run_inline(generator, args):
         return [], False, f"{type(exc).__name__}: {exc}"
 
 
-def _run_bounded(generator, args, timeout: float):
+def run_bounded(generator, args, timeout: float):
     """Run ``generator(*args)`` in a child process for at most ``timeout`` seconds.
 
     Returns ``(items, finished, error)``: the ``(label, value)`` pairs the
@@ -305,7 +305,7 @@ def call_bounded(func, args: Sequence = (), timeout: float = 5.0):
     timeout = positive(timeout, "timeout")
     if not callable(func):
         raise ValueError(f"func must be callable, got {type(func).__name__}")
-    items, finished, error = _run_bounded(_call_once, (func, tuple(args)), timeout)
+    items, finished, error = run_bounded(_call_once, (func, tuple(args)), timeout)
     if error is not None:
         raise RuntimeError(f"the computation failed: {error}")
     if not finished:
@@ -359,7 +359,7 @@ def bounded_simplify(expr, timeout: float = 5.0):
     expr = sp.Matrix(expr) if isinstance(expr, sp.MatrixBase) else sp.sympify(expr)
     if _is_zero(expr) or _is_number(expr):
         return expr
-    items, finished, error = _run_bounded(_simplify_stages, (expr,), timeout)
+    items, finished, error = run_bounded(_simplify_stages, (expr,), timeout)
     if error is not None:
         raise RuntimeError(f"simplification failed: {error}")
     if finished and items:
@@ -950,7 +950,7 @@ class CoordinateChange:
 
     def _solve_inverse(self) -> dict:
         equations = [sp.Eq(k, v) for k, v in self.forward.items()]
-        items, finished, error = _run_bounded(
+        items, finished, error = run_bounded(
             _solve_once, (equations, list(self.eliminate)), self.timeout
         )
         if not finished or error is not None or not items:

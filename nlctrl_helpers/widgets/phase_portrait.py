@@ -28,8 +28,14 @@ import sympy as sp
 
 from nlctrl_helpers.core._lambdify import lambdify
 from nlctrl_helpers.core._validate import finite_scalar
-from nlctrl_helpers.core.analysis import Classification, Equilibria, _box, classify, equilibria
-from nlctrl_helpers.core.lyapunov import _numeric_setup
+from nlctrl_helpers.core.analysis import (
+    Classification,
+    Equilibria,
+    box_bounds,
+    classify,
+    equilibria,
+)
+from nlctrl_helpers.core.lyapunov import numeric_setup
 from nlctrl_helpers.core.simulation import simulate_batch
 from nlctrl_helpers.core.systems import SymbolicSystem
 from nlctrl_helpers.widgets.plots import PhasePortrait, plot_phase_portrait
@@ -279,7 +285,7 @@ def phase_portrait(
     >>> res.classifications[0].type, len(res.nullclines)
     ('unstable focus', 2)
     """
-    f, states, kind, _ = _numeric_setup(system, params, None, 0.0)
+    f, states, kind, _ = numeric_setup(system, params, None, 0.0)
     if kind != "continuous" or len(states) != 2:
         raise ValueError(
             f"phase_portrait needs a continuous-time system with 2 states, got {kind} time "
@@ -288,7 +294,7 @@ def phase_portrait(
     if field not in ("stream", "quiver"):
         raise ValueError(f"field must be 'stream' or 'quiver', got {field!r}")
     t_final = finite_scalar(t_final, "t_final", low=0.0, low_open=True)
-    low, high, _ = _box(box, states)
+    low, high, _ = box_bounds(box, states)
     span = high - low
     sysm = SymbolicSystem(list(states), list(f))
     reverse = SymbolicSystem(list(states), [-e for e in f])
