@@ -94,6 +94,24 @@ def _course_of_notebook(path, courses):
     return next((c for c in courses if match and c.startswith(f"nb{match.group(1)}_")), None)
 
 
+def _private_reaches(path, root, name, mine):
+    """``from nlctrl_helpers.<other folder>.m import _private``: shared code must be public."""
+    problems = []
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if not isinstance(node, ast.ImportFrom) or not (node.module or "").startswith(PKG + "."):
+            continue
+        folder_mine = name.rsplit(".", 1)[0] if mine else name
+        folder_theirs = node.module.rsplit(".", 1)[0]
+        for alias in node.names:
+            private = alias.name.startswith("_") and not alias.name.startswith("__")
+            if private and folder_theirs != folder_mine:
+                problems.append(
+                    f"{path.relative_to(root)} imports the private {alias.name} from "
+                    f"{node.module}: make it a package-public name"
+                )
+    return problems
+
+
 def layout_violations(root):
     """Return a list of rule violations for the repository (or synthetic tree) at ``root``."""
     root = pathlib.Path(root)
@@ -130,6 +148,8 @@ def layout_violations(root):
                         problems.append(f"{where}: a course folder imports another course folder")
                     else:
                         problems.append(f"{where}: only its notebooks and tests import a course")
+
+        problems += _private_reaches(path, root, name, mine)
 
     others = [root / d for d in ("tests", "benchmarks", "tests_browser")]
     for path in sorted(p for d in others if d.exists() for p in d.rglob("*.py")):
@@ -243,6 +263,11 @@ def test_a_tree_that_follows_the_rules_passes(tree):
             "notebooks/02_two.ipynb",
             _notebook("from nlctrl_helpers.course.nb01_one import model"),
             "a notebook imports its own",
+        ),
+        (
+            f"{PKG}/widgets/bad.py",
+            "from nlctrl_helpers.core.systems import _secret\n",
+            "imports the private _secret",
         ),
         (
             "notebooks/01_one.ipynb",
