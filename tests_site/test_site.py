@@ -14,7 +14,8 @@ from conftest import SITE
 
 from nlctrl_helpers.tools.publish import NOTES_ORDER, launch_links
 
-PAGES = [f"{stem}.html" for stem, _ in NOTES_ORDER] + ["index.html", "errata.html"]
+PAGES = [f"{stem}.html" for stem, _ in NOTES_ORDER]
+PAGES += ["index.html", "errata.html", "beyond.html", "api.html"]
 RAW_MATH = re.compile(r"\$[^$\s][^$\n]*\$|\\\(|\\\[|\\begin\{")
 
 

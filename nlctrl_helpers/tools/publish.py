@@ -38,6 +38,8 @@ __all__ = [
     "errata_markdown",
     "launch_links",
     "tag_for_book",
+    "beyond_markdown",
+    "api_markdown",
 ]
 
 #: notebook stem -> notes section it follows, in the notes' order
@@ -237,6 +239,38 @@ def errata_markdown() -> str:
     )
 
 
+def beyond_markdown() -> str:
+    """Return the book's "Beyond the notes" page: the rows where the notes are right but stop short.
+
+    Examples
+    --------
+    >>> beyond_markdown().startswith("# Beyond the notes")
+    True
+    """
+    from nlctrl_helpers.errata import errata, errata_table
+
+    return (
+        "# Beyond the notes\n\n"
+        f"These {len(errata('beyond'))} places are **not errors**: the notes are right, and the "
+        "notebooks go one step further (for example the notes prove stability, and convergence "
+        "needs LaSalle's principle). The notebooks show each in a blue box; the errors of the "
+        "notes are on the [errata page](errata.md).\n\n" + errata_table(kind="beyond") + "\n"
+    )
+
+
+def api_markdown() -> str:
+    """Return the API page (every public name of the package), as :mod:`.api` writes it.
+
+    Examples
+    --------
+    >>> api_markdown().startswith("#")
+    True
+    """
+    from nlctrl_helpers.tools.api import api_markdown as _api
+
+    return _api()
+
+
 @dataclass
 class SiteReport:
     """What :func:`build_site` produced and what :func:`check_site` found.
@@ -288,7 +322,9 @@ live (JupyterHub, Binder or Colab) to move the sliders and answer the exercises.
 
 {rows}
 
-The notes contain mistakes: the [errata page](errata.md) lists them with their corrections.
+The notes contain mistakes: the [errata page](errata.md) lists them with their corrections;
+[beyond the notes](beyond.md) lists where the notes are right but stop short, and the
+[toolkit's API](api.md) lists every public function of the package for homework on new systems.
 
 ```{{toctree}}
 :hidden:
@@ -303,6 +339,8 @@ The notes contain mistakes: the [errata page](errata.md) lists them with their c
 :caption: Reference
 
 errata
+beyond
+api
 ```
 """
 
@@ -374,7 +412,7 @@ def build_site(
     >>> import pathlib, tempfile
     >>> empty = pathlib.Path(tempfile.mkdtemp())
     >>> sorted(p.name for p in build_site(empty, empty / "out").pages)
-    ['errata.html', 'index.html']
+    ['api.html', 'beyond.html', 'errata.html', 'index.html']
     """
     import sys
     import time
@@ -417,6 +455,8 @@ def build_site(
             nbformat.write(nb, book / f"{stem}.ipynb")
             entries.append((stem, _title(nb, stem), sections.get(stem, "")))
         (book / "errata.md").write_text(errata_markdown(), encoding="utf-8")
+        (book / "beyond.md").write_text(beyond_markdown(), encoding="utf-8")
+        (book / "api.md").write_text(api_markdown(), encoding="utf-8")
         (book / "index.md").write_text(_index_md(entries), encoding="utf-8")
         theme = _theme_options(repo_url, branch, hub_url)
         (book / "conf.py").write_text(_CONF.format(theme=theme), encoding="utf-8")
@@ -442,7 +482,7 @@ def build_site(
         )
     )
     report.pages = [out / f"{stem}.html" for stem in stems]
-    report.pages += [out / "index.html", out / "errata.html"]
+    report.pages += [out / n for n in ("index.html", "errata.html", "beyond.html", "api.html")]
     return report
 
 
@@ -472,7 +512,7 @@ def check_site(notebooks_dir, out_dir) -> SiteReport:
     --------
     >>> import pathlib, tempfile
     >>> d = pathlib.Path(tempfile.mkdtemp())
-    >>> check_site(d, d / "none").problems
+    >>> check_site(d, d / "none").problems[:2]
     ['missing page: index.html', 'missing page: errata.html']
     """
     src = pathlib.Path(notebooks_dir)
@@ -481,6 +521,8 @@ def check_site(notebooks_dir, out_dir) -> SiteReport:
     expected = [f"{p.stem}.html" for p in sorted(src.glob("*.ipynb"))] + [
         "index.html",
         "errata.html",
+        "beyond.html",
+        "api.html",
     ]
     index = (
         (out / "index.html").read_text(encoding="utf-8") if (out / "index.html").exists() else ""
@@ -496,7 +538,7 @@ def check_site(notebooks_dir, out_dir) -> SiteReport:
             if marker.search(text):
                 report.problems.append(f"{name}: shows an error or stderr output")
                 break
-        if name not in ("index.html", "errata.html") and f'href="{name}"' not in index:
+        if name != "index.html" and f'href="{name}"' not in index:
             report.problems.append(f"index.html does not link {name}")
     built = out / "build-report.json"
     if built.exists():
