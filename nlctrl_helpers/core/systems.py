@@ -48,19 +48,26 @@ class Parameter:
     default : float
         Value used when nothing else is given.
     low, high : float
-        Allowed (slider) range, ``low <= default <= high``.
+        The slider's range, ``low <= default <= high``. The range bounds sliders, not the
+        API: ``simulate(..., params={...})`` accepts any finite value (a student may try
+        a gain the slider does not reach), unless ``strict``.
     step : float, optional
         Slider step; defaults to 1/100 of the range.
     description : str, optional
         Short human-readable label (shown on the slider).
     unit : str, optional
         Physical unit, shown next to the slider.
+    strict : bool, optional
+        Reject values outside ``[low, high]`` everywhere (for a range that is the
+        parameter's mathematical domain, not just a convenient slider span).
 
     Examples
     --------
     >>> k1 = Parameter("k1", 5.0, 0.0, 20.0, description="virtual-control gain")
     >>> k1.name, k1.step
     ('k1', 0.2)
+    >>> k1.validate(35.0)  # beyond the slider: still a valid gain
+    35.0
     """
 
     symbol: sp.Symbol
@@ -70,6 +77,7 @@ class Parameter:
     step: float | None = None
     description: str = ""
     unit: str = ""
+    strict: bool = False
 
     def __post_init__(self):
         sym = self.symbol
@@ -92,16 +100,20 @@ class Parameter:
         return str(self.symbol)
 
     def validate(self, value) -> float:
-        """Return ``value`` as a float if it lies in ``[low, high]``, else raise ``ValueError``.
+        """Return ``value`` as a float: finite, and in ``[low, high]`` when ``strict``.
 
         Examples
         --------
         >>> Parameter("gamma", 1.0, 0.01, 1.99).validate(2.5)
+        2.5
+        >>> Parameter("gamma", 1.0, 0.01, 1.99, strict=True).validate(2.5)
         Traceback (most recent call last):
         ...
         ValueError: gamma must be in [0.01, 1.99], got 2.5
         """
-        return finite_scalar(value, self.name, low=self.low, high=self.high)
+        if self.strict:
+            return finite_scalar(value, self.name, low=self.low, high=self.high)
+        return finite_scalar(value, self.name)
 
 
 def _as_symbols(items, what: str) -> tuple[sp.Symbol, ...]:
@@ -274,7 +286,7 @@ class SymbolicSystem:
     def resolve_params(self, params: Mapping[str, float] | None = None) -> tuple[float, ...]:
         """Return parameter values in declaration order, defaults filled in.
 
-        Values are checked for finiteness and against the parameter's range.
+        Values are checked for finiteness (and against the range of a ``strict`` parameter).
 
         Examples
         --------

@@ -154,7 +154,7 @@ def test_iterate_map_single_and_batch_with_escape():
         (lambda s: simulate(s, [1.0, 0.0], [0, 1, 0.5]), "strictly increasing"),
         (lambda s: simulate(s, [1.0, 0.0], 1.0, rtol=0), "rtol must be in"),
         (lambda s: simulate(s, [1.0, 0.0], 1.0, method="Euler"), "method must be one of"),
-        (lambda s: simulate(s, [1.0, 0.0], 1.0, {"a": 7.0}), r"a must be in \[0, 3\]"),
+        (lambda s: simulate(s, [1.0, 0.0], 1.0, {"a": float("inf")}), "a must be finite"),
         (lambda s: simulate(s, [1.0, 0.0], 1.0, max_steps=0), "max_steps must be a positive"),
         (lambda s: simulate_batch(s, [1.0, 0.0], 1.0), "X0 must have 2 dimension"),
         (lambda s: simulate_batch(s, np.ones((3, 2)), 1.0), r"X0 must have shape \(2, m\)"),

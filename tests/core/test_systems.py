@@ -18,10 +18,13 @@ def test_parameter_metadata_and_validation():
     assert p.symbol == sp.Symbol("gamma")
     assert p.step == pytest.approx(0.0198)
     assert p.validate(1.5) == 1.5
+    assert p.validate(2.5) == 2.5  # the range bounds the slider, not the API
+    strict = Parameter("gamma", 1.0, 0.01, 1.99, strict=True)
     with pytest.raises(ValueError, match=r"gamma must be in \[0.01, 1.99\], got 2.5"):
-        p.validate(2.5)
-    with pytest.raises(ValueError, match="gamma must be finite"):
-        p.validate(float("nan"))
+        strict.validate(2.5)
+    for q in (p, strict):
+        with pytest.raises(ValueError, match="gamma must be finite"):
+            q.validate(float("nan"))
 
 
 @pytest.mark.parametrize(

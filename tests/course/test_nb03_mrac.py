@@ -112,3 +112,14 @@ def test_mrac_negative_gain_tracks_and_adapts():
     )
     with pytest.raises(ValueError, match="b must be"):
         first_order_mrac(b=0.0)
+
+
+def test_a_parameter_beyond_its_slider_range_is_simulated():
+    # issue 20: the MRAC model pole a_m = 8 lies past its slider (0.2..5) and must simply run
+    from nlctrl_helpers.core.simulation import simulate
+    from nlctrl_helpers.course.nb03_adaptive import mrac
+
+    system = mrac.first_order_mrac()
+    run = simulate(system, [1.0, 0.0, 0.0], (0.0, 1.0), params={"a_m": 8.0})
+    reference = simulate(system, [1.0, 0.0, 0.0], (0.0, 1.0), params={"a_m": 4.0})
+    assert run.ok and reference.ok and not np.allclose(run.x, reference.x)
