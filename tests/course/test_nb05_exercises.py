@@ -121,3 +121,12 @@ def test_escape_answer_value():
     value = float(mpmath.quad(lambda x: 1 / (x**4 + mpmath.sin(x)), [1, 2, 10, mpmath.inf]))
     assert nb05.check_escape_time(value).passed
     assert not nb05.check_escape_time(value * 1.01).passed
+
+
+def test_pasting_the_worked_example_gets_its_own_hint():
+    # the likeliest mistake in exercises 2 and 3: the toy plant's phi and law, copied over
+    toy = toy_design()
+    res = nb05.check_virtual_control(toy.phi)
+    assert not res.passed and "worked example" in res.hint and "xi^3 + xi^2" in res.hint
+    res = nb05.check_control_law(toy.law)
+    assert not res.passed and "worked example" in res.hint

@@ -6,11 +6,11 @@ hint, without ever showing the expected answer.
 =======================  =====================================================
 ``check_vdot``           ``Vdot`` of ``V = x1^2 + x2^2`` along
                          ``x1' = -x1 + x2, x2' = -x1 - x2^3`` (sympy, in x1, x2)
-``check_class``          class of ``phi(r) = r / (1 + r)`` (choice)
-``check_stability_type`` stability type of ``x' = -x^3`` (choice)
+``check_class``          class of ``phi(r) = ln(1 + r)`` (choice)
+``check_stability_type`` stability type of ``x' = -x - x^3`` (choice)
 ``check_lyapunov_P``     ``P`` with ``A'P + PA = -I`` for ``A = [[0, 1], [-2, -3]]``
-``check_jacobian``       Jacobian at 0 of the reversed Van der Pol system, in ``mu``
-``check_first_step``     ``||x_1||`` for ``A = [[0.5, 4], [0, 0.5]]``, ``x_0 = (0, 1)``
+``check_jacobian``       Jacobian of the damped pendulum at ``(pi, 0)``, in ``a, b``
+``check_first_step``     ``||x_1||`` for ``A = STEP_A = [[0.5, 3], [0, 0.5]]``, ``x_0 = (0, 1)``
 =======================  =====================================================
 
 Examples
@@ -41,15 +41,18 @@ __all__ = [
     "check_jacobian",
     "check_first_step",
     "EXERCISE_A",
+    "STEP_A",
     "CLASS_OPTIONS",
     "STABILITY_OPTIONS",
 ]
 
 _x1, _x2 = sp.symbols("x1 x2", real=True)
-_mu = sp.Symbol("mu", positive=True)
+_a, _b = sp.symbols("a b", positive=True)
 
 #: The matrix of the Lyapunov-equation exercise.
 EXERCISE_A = np.array([[0.0, 1.0], [-2.0, -3.0]])
+#: The non-normal matrix of the one-step exercise (``x_0 = (0, 1)``).
+STEP_A = np.array([[0.5, 3.0], [0.0, 0.5]])
 
 check_vdot = make_expression_check(
     -2 * _x1**2 - 2 * _x2**4,
@@ -68,10 +71,11 @@ check_vdot = make_expression_check(
 CLASS_OPTIONS = ["class K-infinity", "class K but not K-infinity", "class L", "none of these"]
 
 check_class = make_choice_check(
-    "class K but not K-infinity",
+    "class K-infinity",
     CLASS_OPTIONS,
     hints={
-        "class K-infinity": "Is r/(1 + r) unbounded? Take the limit r -> infinity.",
+        "class K but not K-infinity": "Is ln(1 + r) bounded? It grows slowly, but take the "
+        "limit r -> infinity.",
         "class L": "Class L functions decrease; this one starts at 0.",
         "none of these": "Check the three conditions of class K: value at 0, continuity, "
         "strict increase.",
@@ -87,11 +91,12 @@ STABILITY_OPTIONS = [
 ]
 
 check_stability_type = make_choice_check(
-    "asymptotically stable but not exponentially stable",
+    "exponentially stable",
     STABILITY_OPTIONS,
     hints={
-        "exponentially stable": "Solve x' = -x^3: does x(t) exp(b t) stay bounded for any b > 0?",
-        "stable but not attractive": "Does x(t) tend to 0? V = x^2 has Vdot = -2 x^4.",
+        "asymptotically stable but not exponentially stable": "Unlike x' = -x^3, this system "
+        "has a linear term: with V = x^2, Vdot = -2 x^2 - 2 x^4 <= -2 V.",
+        "stable but not attractive": "Does x(t) tend to 0? V = x^2 has Vdot = -2 x^2 - 2 x^4.",
         "unstable": "V = x^2 decreases along every solution.",
     },
     name="your choice",
@@ -113,17 +118,24 @@ check_lyapunov_P = make_matrix_check(
 )
 
 check_jacobian = make_matrix_check(
-    sp.Matrix([[0, -1], [1, -_mu]]),
-    symbols=(_mu,),
+    sp.Matrix([[0, 1], [_a, -_b]]),
+    symbols=(_a, _b),
     hints=[
-        (sp.Matrix([[0, 1], [-1, _mu]]), "That is the forward Van der Pol system; here x1' = -x2.")
+        (
+            sp.Matrix([[0, 1], [-_a, -_b]]),
+            "That is the Jacobian at the hanging position (0, 0); at x1 = pi, cos(x1) = -1.",
+        ),
+        (
+            sp.Matrix([[0, _a], [1, -_b]]),
+            "That is the transpose: row i holds the derivatives of x_i'.",
+        ),
     ],
     name="your Jacobian",
-    hint="Differentiate each right-hand side by x1 and by x2, then set x1 = x2 = 0.",
+    hint="Differentiate each right-hand side by x1 and by x2, then set x1 = pi, x2 = 0.",
 )
 
 check_first_step = make_number_check(
-    float(np.linalg.norm(np.array([[0.5, 4.0], [0.0, 0.5]]) @ [0.0, 1.0])),
+    float(np.linalg.norm(STEP_A @ [0.0, 1.0])),
     hints=[(0.5, "0.5 is lambda_A * ||x_0||, the notes' bound, not ||A x_0||.")],
     name="your ||x_1||",
     hint="Compute x_1 = A x_0, then its Euclidean norm.",

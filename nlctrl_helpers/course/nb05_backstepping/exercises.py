@@ -43,6 +43,7 @@ _XI = sp.Symbol("xi", real=True)
 _ETA = sp.Symbol("eta", real=True)
 _K1, _K2 = sp.symbols("k1 k2", positive=True)
 _F = _XI**3 + _XI**2  # the exercise plant's f(xi)
+_TOY_F = _XI**4 + sp.sin(_XI)  # the worked example's f(xi), a likely paste
 
 #: Initial state ``(xi(0), eta(0))`` of the escape-time question (exercise 1).
 ESCAPE_X0 = (1.0, 0.0)
@@ -90,9 +91,20 @@ def _phi_check():
             (_F - _K1 * _XI, "phi must cancel f(xi): it enters with a minus sign."),
             (-_F, "Cancelling f is not enough: phi also adds a stabilising term -k1*xi."),
             (-_F + _K1 * _XI, "Check the sign of the k1 term: xi' should become -k1*xi."),
+            (
+                -_TOY_F - _K1 * _XI,
+                "That is the worked example's phi, for f = xi^4 + sin(xi); this plant has "
+                "f = xi^3 + xi^2.",
+            ),
         ],
         name="your virtual control phi(xi)",
     )
+
+
+def _law(f):
+    """Return the backstepping law nu(xi, eta) for xi' = f(xi) + eta."""
+    phi = -f - _K1 * _XI
+    return -_XI + sp.diff(phi, _XI) * (f + _ETA) - _K2 * (_ETA - phi)
 
 
 @cache
@@ -100,7 +112,7 @@ def _law_check():
     phi = -_F - _K1 * _XI
     phidot = sp.diff(phi, _XI) * (_F + _ETA)
     z = _ETA - phi
-    law = -_XI + phidot - _K2 * z
+    law = _law(_F)
     return make_expression_check(
         law,
         symbols=(_XI, _ETA, _K1, _K2),
@@ -112,6 +124,11 @@ def _law_check():
             ),
             (phidot - _K2 * z, "The -xi term is needed: it cancels the cross term xi*z in Vdot."),
             (-_XI - _K2 * z, "The law must also cancel phi-dot, the rate of the virtual control."),
+            (
+                _law(_TOY_F),
+                "That is the worked example's law, for f = xi^4 + sin(xi); redo the steps with "
+                "f = xi^3 + xi^2.",
+            ),
         ],
         name="your control law nu(xi, eta)",
         hint="Write z' in terms of nu, then choose nu so that xi + z' = -k2*z.",
