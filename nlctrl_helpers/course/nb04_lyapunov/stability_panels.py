@@ -59,6 +59,9 @@ __all__ = ["concepts_panel", "pendulum_panel", "cubic_panel", "region_panel", "d
 _POS_COLOR = (0.85, 0.15, 0.1, 0.35)
 _FLAT_COLOR = (0.95, 0.75, 0.1, 0.35)
 _DPI = 80
+# a phase portrait fills its axes: the legend goes above them, off the data
+_LEGEND_ABOVE = dict(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=3, fontsize="small",
+                     frameon=False, handlelength=1.5, columnspacing=1.0)  # fmt: skip
 
 
 def _circle(radius: float, n: int, phase: float = 0.3) -> np.ndarray:
@@ -103,7 +106,7 @@ def _portrait(ax, system, xlim, ylim, n_traj, labels, units):
     (levels,) = ax.plot([], [], color="tab:blue", linewidth=1.0, label="V level sets")
     pos = Patch(color=_POS_COLOR, label="Vdot > 0")
     flat = Patch(color=_FLAT_COLOR, label="Vdot ~ 0 (> -0.02 |x|^2)")
-    ax.legend(handles=[levels, pos, flat], loc="upper right", fontsize="small")
+    ax.legend(handles=[levels, pos, flat], **_LEGEND_ABOVE)
     return {"pp": pp, "f": f, "img": img, "g": (g1, g2), "levels": levels,
             "xlim": xlim, "ylim": ylim}  # fmt: skip
 
@@ -168,7 +171,7 @@ def pendulum_panel(backend: str = "auto") -> Panel:
 
     return panel_from({"a": system.parameter("a"), "b": system.parameter("b"),
                        "p12": (0.0, 0.0, 2.0, 0.05)}, draw, update,
-                      axes=[dict(title="damped pendulum")],
+                      axes=[dict()],
                       title="Pendulum: energy vs a weighted Lyapunov candidate",
                       prompt="Start at p12 = 0 (yellow band on x2 = 0: Vdot only semidefinite); "
                       "raise p12 below b, then past b.",
@@ -210,7 +213,7 @@ def cubic_panel(backend: str = "auto") -> Panel:
         return word + cross
 
     return panel_from({"sigma": system.parameter("sigma"), "w2": (1.0, 0.2, 3.0, 0.05)},
-                      draw, update, axes=[dict(title="cubic oscillator")],
+                      draw, update, axes=[dict()],
                       title="Cubic oscillator: linearisation is a centre",
                       prompt="Move w2 away from 1 and watch Vdot turn positive near the origin; "
                       "then flip sigma to +0.5.", backend=backend, dpi=_DPI,
@@ -243,7 +246,7 @@ def region_panel(backend: str = "auto") -> Panel:
         (cyc,) = ax.plot([], [], color="tab:purple", linewidth=2.0, label="basin boundary")
         (ell,) = ax.plot([], [], color="tab:green", linewidth=2.0, label="V <= c (sampled)")
         (zero,) = ax.plot([], [], ":", color="k", linewidth=1.0, label="Vdot = 0")
-        ax.legend(handles=[cyc, ell, zero], loc="upper right", fontsize="small")
+        ax.legend(handles=[cyc, ell, zero], **_LEGEND_ABOVE)
         return {"pp": pp, "f": f, "cyc": cyc, "ell": ell, "zero": zero,
                 "dyn": [pp.field, cyc, ell, zero, *pp.dynamic_artists]}  # fmt: skip
 
@@ -273,7 +276,7 @@ def region_panel(backend: str = "auto") -> Panel:
         return f"c = {est.c:.3g} (sampled estimate, limited by {est.limited_by})"
 
     return panel_from({"mu": system.parameter("mu"), "q": (1.0, 0.1, 10.0, 0.1)}, draw,
-                      update, axes=[dict(title="reversed Van der Pol")],
+                      update, axes=[dict()],
                       title="Where the linearisation's V still decreases (sampled)",
                       prompt="Change q: the estimated ellipse changes shape but never fills the "
                       "basin; raise mu and watch both change.", backend=backend, dpi=_DPI,
@@ -379,7 +382,7 @@ def concepts_panel(backend: str = "auto") -> Panel:
         return f"max ||x(t)|| = {peak:.3g} from ||x0|| = {delta:g}"
 
     return panel_from({"delta": (0.3, 0.01, 1.0, 0.01)}, draw, update,
-                      axes=[dict(xlabel="x1", ylabel="x2", legend=dict(loc="upper right")),
+                      axes=[dict(xlabel="x1", ylabel="x2", legend=dict(loc="lower right")),
                             dict(xlabel="t [s]", ylabel="||x(t)||")],
                       choices={"example": list(_CONCEPTS)},
                       title="Stability concepts: start at radius delta, watch ||x(t)||",

@@ -37,7 +37,8 @@ from nlctrl_helpers.widgets.panels import Panel
 
 __all__ = ["response_panel", "saturation_panel"]
 
-_LEGEND = {"loc": "upper right"}
+# outside the axes, on the right: the curves fill the plots, a legend inside sits on them
+_LEGEND = {"loc": "upper left", "bbox_to_anchor": (1.0, 1.0), "fontsize": "small"}
 
 
 def _parts(design):
