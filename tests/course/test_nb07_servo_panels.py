@@ -85,7 +85,21 @@ def test_gamma_panel_headless():
     assert not np.allclose(before, y) and y[1] < 1e-20
     assert np.allclose(panel.artists["mark"].get_ydata(), [-1.0])
     panel.set(gamma=2.3)
-    assert panel.ok and "diverged" in panel.status and "escaped" in panel.status
+    assert panel.ok and "linear model diverges" in panel.status and "escaped" in panel.status
+    panel.close()
+
+
+def test_linear_verdict_never_says_ok_while_v_grows():
+    # gamma = 2.1, N = 3: |1 - gamma| = 1.1, V grows 1.1^80 ~ 2000-fold in 40 steps, no overflow
+    panel = gamma_panel(backend="image")
+    panel.set(gamma=2.1, n_points=3)
+    V = panel.artists["linear"].get_ydata()
+    assert np.isfinite(V[-1]) and V[-1] / V[0] > 1e3
+    assert "linear model diverges" in panel.status and " ok" not in panel.status
+    panel.set(gamma=2.0)  # |1 - gamma| = 1: V stays
+    assert "linear model does not converge" in panel.status
+    panel.set(gamma=0.5)
+    assert "linear model converges" in panel.status
     panel.close()
 
 

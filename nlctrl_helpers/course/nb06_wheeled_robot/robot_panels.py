@@ -127,8 +127,8 @@ def steering_panel(backend: str = "auto", *, t_final: float = _T_FINAL):
         ],
         subplots=dict(width_ratios=[1.0, 1.3], gridspec_kw=_STEERING_GRID),
         title="Steering the robot to the goal",
-        prompt="start behind the goal (x0 > 0 facing it, theta0 = 180); then set h small: "
-        "the robot still arrives, but z2 (and the heading) settle slowly",
+        prompt="start in front of the goal facing it (x0 = 2, y0 = 0, theta0 = 180): it turns "
+        "around; from (-2, 1) lower h to 0.1: it arrives before z2 has settled",
         backend=backend,
         figsize=(10.0, 4.2),
         layout=None,
@@ -232,8 +232,8 @@ def limits_noise_panel(
         subplots=dict(gridspec_kw=_NOISE_GRID),
         choices={"limits": ["scale", "clip", "none"]},
         title=f"Input limits and measurement noise (digital controller, T = {period:g} s)",
-        prompt="set sigma = 0.02 m: the robot reaches the goal region but keeps twitching "
-        "there; then raise r_park above 3 sigma. Switch limits to 'clip' with a small w_max.",
+        prompt="set sigma = 0.02 m: the robot twitches within about sigma of the goal; then set "
+        "r_park = 0.08 m (4 sigma). Lower w_max to 0.3: 'clip' leaves the path, 'scale' is slower.",
         backend=backend,
         figsize=(10.0, 4.0),
         layout=None,

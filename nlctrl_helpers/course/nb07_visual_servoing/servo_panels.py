@@ -103,13 +103,33 @@ def _steps_axes(n_steps: int, ylabel: str, ylim, title: str, **more) -> dict:
                 **more)  # fmt: skip
 
 
+def _linear_verdict(V) -> str:
+    """Say whether ``V`` of the linear model fell or grew over the run (for the status line).
+
+    Examples
+    --------
+    >>> _linear_verdict(np.array([1.0, 0.5, 0.25]))
+    'linear model converges (V_end / V_0 = 0.25)'
+    >>> _linear_verdict(np.array([1.0, 3.0, np.nan]))
+    'linear model diverges (V overflowed)'
+    """
+    if not np.isfinite(V[-1]):
+        return "linear model diverges (V overflowed)"
+    ratio = V[-1] / V[0] if V[0] > 0 else 1.0
+    if np.isclose(ratio, 1.0, rtol=1e-9, atol=0.0):
+        word = "does not converge"
+    else:
+        word = "diverges" if ratio > 1.0 else "converges"
+    return f"linear model {word} (V_end / V_0 = {ratio:.3g})"
+
+
 def gamma_panel(backend: str = "auto"):
     """Panel: ``V_k`` of the linear feature model and of the true camera, against ``gamma``.
 
     Examples
     --------
     >>> p = gamma_panel(backend="image")
-    >>> p.set(gamma=2.3); p.ok, "diverged" in p.status
+    >>> p.set(gamma=2.3); p.ok, "linear model diverges" in p.status
     (True, True)
     """
     n_steps = 40
@@ -138,8 +158,7 @@ def gamma_panel(backend: str = "auto"):
         run = simulate_servo(P, pose0, gamma=gamma, n_steps=n_steps, allow_unstable=True)
         artists["true"].set_data(steps, np.maximum(run.V, 1e-30))
         artists["mark"].set_data([gamma], [-gamma * (2 - gamma)])
-        lin = "linear model diverged" if np.isnan(V_lin[-1]) else "linear model ok"
-        return f"{lin}; true camera: {_note(run)}"
+        return f"{_linear_verdict(V_lin)}; true camera: {_note(run)}"
 
     return panel_from(
         [PANEL_PARAMETERS["gamma"], PANEL_PARAMETERS["n_points"]],
@@ -162,8 +181,9 @@ def gamma_panel(backend: str = "auto"):
         ],
         subplots=dict(width_ratios=(1.6, 1)),
         title="The gain gamma: linear feature model vs the true camera",
-        prompt="set gamma = 1 (one step for N = 3 in the linear model), then 1.9, then push it "
-        "past 2 and watch both diverge; try N = 3 against N = 8.",
+        prompt="with N = 3 set gamma = 1 (one step in the linear model); at 1.8 the true camera "
+        "already runs away, past 2 (2.1) the linear model diverges too; with N = 4 the true "
+        "camera still converges at 1.9.",
         backend=backend,
         figsize=(10, 3.6),
     )
@@ -226,7 +246,7 @@ def servo_panel(backend: str = "auto"):
         axes=None,  # plot_servo_run makes them
         choices={"rule": ["fixed", "lookahead"], "speed limit": False},
         title="Visual servoing with the true camera",
-        prompt="raise pose_error until the fixed gain fails (red triangles: V grew), then switch "
+        prompt="raise pose_error to 1.25: the fixed gain fails (red triangles: V grew); switch "
         "the rule to lookahead; change dT with and without the speed limit.",
         backend=backend,
         figsize=(11, 3.8),
