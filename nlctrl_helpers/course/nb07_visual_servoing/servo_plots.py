@@ -176,7 +176,7 @@ def plot_servo_run(run, points_world, *, fig=None, time_axis: bool = False, max_
     )
     ax_err.set_ylim(1e-12, 20)
     light_log_axis(ax_err)
-    ax_err.legend(loc="upper right", fontsize=7)
+    ax_err.legend(loc="lower left", fontsize=7)  # failing runs stay high, good ones fall late
     artists = {
         "camera_path": path,
         "camera_end": end,
@@ -277,5 +277,6 @@ def plot_error_norms(ax, runs, labels, *, time_axis: bool = False):
         lines.append(line)
     ax.set(xlabel="time k dT [s]" if time_axis else "step k", ylabel="|e_k| [rad]")
     light_log_axis(ax)
-    ax.legend(fontsize=8)
+    # beside the axes: converging runs cross every height, escaping ones end with a mark
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     return lines
