@@ -132,3 +132,9 @@ def test_noise_table_numbers_quoted_in_the_prose(nbk):
     # "twitching within a fraction of sigma of the goal (... about 0.2 sigma)"
     assert 0.15 < nbk.value("rows[(0.02, 0.0)][0] / 0.02") < 0.25
     assert 0.15 < nbk.value("rows[(0.005, 0.0)][0] / 0.005") < 0.3
+
+
+def test_animation_has_the_25_frames_the_text_announces(nbk):
+    # "the first 12 s; 25 frames, press play" (moved from the notebook: an implementation detail)
+    assert nbk.value("animation.data.count('data:image/png;base64')") == 25
+    assert nbk.value("float(anim_run.t[keep][-1])") <= 12.0
