@@ -401,7 +401,9 @@ class SymbolicSystem:
         b = self.rhs.jacobian(sp.Matrix(self.inputs)) if self.inputs else sp.zeros(self.n_states, 0)
         return a, b
 
-    def linearize(self, x_eq, u_eq=None, params=None, t=0.0) -> tuple[np.ndarray, np.ndarray]:
+    def linearize(
+        self, x_eq, u_eq=None, params=None, t=0.0, *, require_equilibrium: bool = True
+    ) -> tuple[np.ndarray, np.ndarray]:
         """Numeric Jacobians ``A = df/dx``, ``B = df/du`` at an operating point.
 
         Parameters
@@ -414,11 +416,21 @@ class SymbolicSystem:
             Parameter values (defaults otherwise).
         t : float, optional
             Time (for time-varying systems).
+        require_equilibrium : bool, optional
+            Refuse a point that is not an equilibrium (``f = 0``, or ``f(x) = x`` in
+            discrete time), where the Jacobians say nothing about stability; pass
+            ``False`` to linearise there anyway.
 
         Returns
         -------
         A, B : numpy.ndarray
             Shapes ``(n, n)`` and ``(n, n_inputs)``.
+
+        Raises
+        ------
+        ValueError
+            If ``require_equilibrium`` and the point is not an equilibrium (the message
+            gives the residual).
 
         Examples
         --------
@@ -428,6 +440,10 @@ class SymbolicSystem:
         >>> pend.linearize([0, 0])[0]
         array([[ 0. ,  1. ],
                [-1. , -0.5]])
+        >>> pend.linearize([1.0, 0])
+        Traceback (most recent call last):
+        ...
+        ValueError: x_eq = [1.0, 0.0] (u_eq = []) is not an equilibrium: f = [0.0, -0.841...]; ...
         """
         a, b = self.jacobians()
         x_eq = finite_array(x_eq, "x_eq", shape=(self.n_states,))
@@ -441,6 +457,16 @@ class SymbolicSystem:
         subs.update(zip(self.inputs, u_eq, strict=True))
         subs.update({p.symbol: v for p, v in zip(self.params, pvals, strict=True)})
         subs[self.time] = t
+        if require_equilibrium:
+            f = _evaluate_matrix(sp.Matrix(self.rhs), subs, self.states).ravel()
+            residual = f - x_eq if self.kind == "discrete" else f
+            if not np.all(np.abs(residual) <= 1e-9 * (1.0 + np.abs(x_eq))):
+                what = "f(x) - x" if self.kind == "discrete" else "f"
+                raise ValueError(
+                    f"x_eq = {x_eq.tolist()} (u_eq = {u_eq.tolist()}) is not an equilibrium: "
+                    f"{what} = {np.round(residual, 12).tolist()}; the Jacobians there say nothing "
+                    "about stability (pass require_equilibrium=False to linearise anyway)"
+                )
         A = _evaluate_matrix(a, subs, self.states)
         B = _evaluate_matrix(b, subs, self.states).reshape(self.n_states, self.n_inputs)
         return A, B

@@ -107,8 +107,9 @@ def test_shape_and_kind_errors():
         cart().numeric_rhs()(0.0, [1.0, 2.0, 3.0])
     with pytest.raises(ValueError, match="unknown parameter"):
         cart().resolve_params({"d": 1.0})
-    with pytest.raises(ValueError, match=r"c must be in \[0, 2\]"):
-        cart().resolve_params({"c": 3.0})
+    assert cart().resolve_params({"c": 3.0})[-1] == 3.0  # past the slider: allowed
+    with pytest.raises(ValueError, match="c must be finite"):
+        cart().resolve_params({"c": float("nan")})
 
 
 def test_linearize_pendulum_and_jacobian():
@@ -155,8 +156,17 @@ def test_linearize_fills_removable_singularities_with_limits():
     s = SymbolicSystem([x, v], [sp.sin(x) / x - 1 + v, -v])
     A, _ = s.linearize([0.0, 0.0])
     assert np.allclose(A, [[0.0, 1.0], [0.0, -1.0]])
-    A1, _ = s.linearize([1.0, 0.0])
+    A1, _ = s.linearize([1.0, 0.0], require_equilibrium=False)  # (1, 0) is no equilibrium
     assert np.isclose(A1[0, 0], np.cos(1.0) - np.sin(1.0))
+    with pytest.raises(ValueError, match=r"not an equilibrium: f = \[-0.158"):
+        s.linearize([1.0, 0.0])
+
+
+def test_linearize_checks_discrete_equilibria_as_fixed_points():
+    d = SymbolicSystem([x], [x / 2 + 1], kind="discrete")  # fixed point x = 2
+    assert np.allclose(d.linearize([2.0])[0], [[0.5]])
+    with pytest.raises(ValueError, match=r"f\(x\) - x = \[1.0\]"):
+        d.linearize([0.0])
 
 
 def test_min_max_laws_evaluate_on_batches():
