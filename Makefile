@@ -63,9 +63,12 @@ my-copy: $(STAMP)
 
 # Real-browser tests: JupyterLab on a temporary copy of notebooks/, driven by Playwright
 # in the system's Chromium (Debian: apt-get install chromium). Not part of `make test`.
+# Per notebook: Run All, errors/reprs, panels page == kernel == defaults, screenshots at
+# 100 %, 150 % and 1366x768 with layout checks, a scripted student. NB=05 picks notebooks.
 test-browser: $(STAMP)
 	@[ -x "$(CHROMIUM)" ] || { echo "Chromium not found at $(CHROMIUM) (Debian: apt-get install chromium; or set CHROMIUM=...)"; exit 1; }
-	NLCTRL_CHROMIUM="$(CHROMIUM)" "$(BIN)/pytest" -q -p no:cacheprovider tests_browser
+	NLCTRL_CHROMIUM="$(CHROMIUM)" "$(BIN)/pytest" -q -p no:cacheprovider tests_browser \
+	  $(if $(filter-out notebooks,$(NB)),-k "$(basename $(notdir $(NB))) or page_checks")
 
 browser-latency: $(STAMP)
 	NLCTRL_CHROMIUM="$(CHROMIUM)" "$(BIN)/python" benchmarks/browser_latency.py

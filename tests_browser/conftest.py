@@ -26,14 +26,6 @@ def browser():
         b.close()
 
 
-@pytest.fixture()
-def page(browser):
-    context = browser.new_context(viewport={"width": 1400, "height": 1000})
-    pg = context.new_page()
-    yield pg
-    context.close()
-
-
 @pytest.fixture(scope="session")
 def screenshots():
     BUILD.mkdir(parents=True, exist_ok=True)

@@ -341,3 +341,302 @@ class NotebookPage:
                 return lat["t1"] - lat["t0"]
             time.sleep(0.02)
         return None
+
+    # what a student sees ---------------------------------------------------------------
+
+    def cells(self) -> list[dict]:
+        return self.page.evaluate(_JS_OUTPUTS, self.notebook)
+
+    def output_text(self) -> list[dict]:
+        return self.page.evaluate(_JS_OUTPUT_TEXT)
+
+    def page_panels(self) -> list[dict]:
+        return self.page.evaluate(_JS_PAGE_PANELS)
+
+    def layout_problems(self) -> list[str]:
+        return self.page.evaluate(_JS_LAYOUT)
+
+    def panel_heights(self) -> list[int]:
+        return self.page.evaluate(_JS_PANEL_HEIGHTS)
+
+    def cell_element(self, index: int):
+        return self.page.locator(".jp-Notebook .jp-Cell").nth(index)
+
+    def run_cell(self, index: int, timeout: float = 60.0) -> dict:
+        """Run one cell through the notebook UI; wait until it finished."""
+        before = self.page.evaluate(_JS_CELL, [self.notebook, index])["count"]
+        self.page.evaluate(_JS_RUN_CELL, [self.notebook, index])
+        return self.wait_for_cell(index, before, timeout)
+
+    def wait_for_cell(self, index: int, before, timeout: float = 60.0) -> dict:
+        deadline = time.time() + timeout
+        while time.time() < deadline:
+            state = self.page.evaluate(_JS_CELL, [self.notebook, index])
+            if state["count"] not in (None, before) and not state["running"]:
+                if state["status"] == "idle":
+                    return state
+            time.sleep(0.2)
+        raise AssertionError(f"cell {index} did not finish within {timeout:.0f} s")
+
+    def type_into_cell(self, index: int, text: str) -> None:
+        """Replace a cell's code the way a student does: click, select all, paste."""
+        editor = self.cell_element(index).locator(".cm-content").first
+        editor.click()
+        self.page.keyboard.press("Control+a")
+        self.page.keyboard.insert_text(text)
+
+    def run_typed_cell(self, index: int, timeout: float = 60.0) -> dict:
+        """Shift+Enter in the cell being edited; wait until it finished."""
+        before = self.page.evaluate(_JS_CELL, [self.notebook, index])["count"]
+        self.page.keyboard.press("Shift+Enter")
+        return self.wait_for_cell(index, before, timeout)
+
+    def feedback(self, index: int):
+        return self.cell_element(index).evaluate(_JS_FEEDBACK)
+
+
+# The kernel side -------------------------------------------------------------------------
+class KernelProbe:
+    """Ask a notebook's live kernel questions, outside the notebook.
+
+    Connects a :class:`jupyter_client.BlockingKernelClient` to the kernel the server
+    started for ``notebook`` (found through ``/api/sessions``, connection file in the
+    server's runtime dir). Code runs with ``silent=True`` in a fresh namespace, so
+    nothing appears in the notebook, the execution count does not move and the
+    student's variables are untouched.
+    """
+
+    def __init__(self, server: LabServer, notebook: str, timeout: float = 30.0):
+        from jupyter_client import BlockingKernelClient
+
+        with urllib.request.urlopen(
+            f"{server.base}/api/sessions?token={server.token}", timeout=10
+        ) as resp:
+            sessions = json.load(resp)
+        ids = [s["kernel"]["id"] for s in sessions if s.get("path") == notebook]
+        if len(ids) != 1:
+            raise RuntimeError(f"expected one kernel session for {notebook}, got {sessions!r}")
+        connection = server.tmp / "runtime" / f"kernel-{ids[0]}.json"
+        self.client = BlockingKernelClient(connection_file=str(connection))
+        self.client.load_connection_file()
+        self.client.start_channels()
+        self.client.wait_for_ready(timeout=timeout)
+        self.timeout = timeout
+
+    def value(self, code: str):
+        """Run ``code`` (which must set ``_result`` to something JSON-able); return it."""
+        import ast
+
+        expr = f"(lambda ns: exec({code!r}, ns) or __import__('json').dumps(ns['_result']))({{}})"
+        msg_id = self.client.execute(
+            "", silent=True, store_history=False, user_expressions={"r": expr}
+        )
+        deadline = time.time() + self.timeout
+        while time.time() < deadline:
+            reply = self.client.get_shell_msg(timeout=max(0.1, deadline - time.time()))
+            if reply["parent_header"].get("msg_id") == msg_id:
+                break
+        else:
+            raise RuntimeError("the kernel did not answer in time")
+        out = reply["content"]["user_expressions"]["r"]
+        if out.get("status") != "ok":
+            raise RuntimeError(f"kernel probe failed: {out.get('ename')}: {out.get('evalue')}")
+        return json.loads(ast.literal_eval(out["data"]["text/plain"]))
+
+    def close(self) -> None:
+        self.client.stop_channels()
+
+
+# what every displayed panel holds, in the order the notebook shows them
+_PANELS_PROBE = """
+import gc, math
+import ipywidgets as W
+from nlctrl_helpers.widgets.panels import Panel
+
+def walk(w):
+    yield w
+    for c in getattr(w, "children", ()) or ():
+        yield from walk(c)
+
+objs = gc.get_objects()
+panels = {p.widget.model_id: p for p in objs if isinstance(p, Panel) and not p.closed}
+shown = {w.model_id: w for w in objs
+         if isinstance(w, W.Widget) and getattr(w, "comm", None) is not None}
+
+def plain(v):
+    if isinstance(v, float) and not math.isfinite(v):
+        return repr(v)
+    return v if isinstance(v, (bool, int, float, str, type(None))) else repr(v)
+
+_result = []
+for mid in TOP:
+    if mid not in shown:
+        continue
+    for d in walk(shown[mid]):
+        p = panels.get(d.model_id)
+        if p is None:
+            continue
+        defaults = p._defaults  # the Parameter defaults the panel was made with
+        sliders, choices = [], []
+        for name, c in p.controls.items():
+            if isinstance(c, W.FloatSlider):
+                sliders.append({"name": name, "value": plain(p.values[name]),
+                                "widget": plain(float(c.value)), "default": plain(defaults[name]),
+                                "format": c.readout_format, "step": c.step})
+            else:
+                choices.append({"name": name, "value": plain(p.values[name]),
+                                "default": plain(defaults[name])})
+        _result.append({"model_id": d.model_id, "top": mid, "sliders": sliders,
+                        "choices": choices, "status": p.status, "ok": p.ok})
+"""
+
+
+def kernel_panels(probe: KernelProbe, top_model_ids) -> list[dict]:
+    """Every panel inside the displayed widgets ``top_model_ids``, in that order."""
+    return probe.value(f"TOP = {list(top_model_ids)!r}\n" + _PANELS_PROBE)
+
+
+# What the page shows ---------------------------------------------------------------------
+# per code cell: its index, the widget views it shows, its outputs as the model has them
+_JS_OUTPUTS = """(path) => {
+  const w = (__FIND__)(path);
+  const cells = [];
+  w.content.widgets.forEach((cell, i) => {
+    if (cell.model.type !== 'code') return;
+    const outs = cell.model.outputs.toJSON();
+    const views = [];
+    for (const o of outs) {
+      const v = o.data && o.data['application/vnd.jupyter.widget-view+json'];
+      if (v) views.push(v.model_id);
+    }
+    cells.push({index: i, source: cell.model.sharedModel.getSource(),
+                count: cell.model.executionCount, views, outputs: outs});
+  });
+  return cells;
+}""".replace("__FIND__", _JS_FIND)
+
+# the text the page shows in every output, and widget errors rendered in place of a widget
+_JS_OUTPUT_TEXT = """() => [...document.querySelectorAll('.jp-Cell')].map((cell, i) => ({
+  index: i,
+  text: [...cell.querySelectorAll('.jp-OutputArea-output')].map(o => o.innerText).join('\\n'),
+}))"""
+
+# every panel in document order: its sliders as the page shows them
+_JS_PAGE_PANELS = """() => [...document.querySelectorAll('.nlctrl-panel')].map(p => ({
+  status: (p.querySelector('.nlctrl-status') || {}).innerText || '',
+  sliders: [...p.querySelectorAll('.nlctrl-slider')].map(s => {
+    const label = s.querySelector('.widget-label');
+    const readout = s.querySelector('.widget-readout');
+    const handle = s.querySelector('.noUi-handle');
+    return {label: label ? label.innerText.trim() : '',
+            readout: readout ? (readout.value !== undefined && readout.value !== ''
+                                ? readout.value : readout.innerText).trim() : '',
+            aria: handle ? handle.getAttribute('aria-valuenow') : null};
+  }),
+}))"""
+
+# layout problems a student would see; one line each
+_JS_LAYOUT = """() => {
+  const MIN_GAP = 16;  // px at least between two sliders side by side
+  const problems = [];
+  const visible = (el) => el.offsetParent !== null && el.clientWidth > 0;
+  const nb = document.querySelector('.jp-NotebookPanel:not(.lm-mod-hidden) .jp-Notebook');
+  const nbRect = nb.getBoundingClientRect();
+  const cellOf = (el) => {
+    const c = el.closest('.jp-Cell');
+    return c ? [...c.parentNode.children].indexOf(c) : -1;
+  };
+  const figures = '.jp-OutputArea-output img, .jp-OutputArea-output canvas';
+  for (const fig of document.querySelectorAll(figures)) {
+    if (!visible(fig) && !(fig.width > 0)) continue;
+    const r = fig.getBoundingClientRect();
+    if (r.width < 2) continue;
+    if (r.width > nbRect.width + 1 || r.left < nbRect.left - 1 || r.right > nbRect.right + 1)
+      problems.push(`cell ${cellOf(fig)}: ${fig.tagName.toLowerCase()} ${Math.round(r.width)} px ` +
+                    `wide reaches x=${Math.round(r.right)}, the notebook shows up to ` +
+                    `x=${Math.round(nbRect.right)}`);
+  }
+  for (const label of document.querySelectorAll('.jp-OutputArea-output .widget-label')) {
+    if (!visible(label)) continue;
+    if (label.scrollWidth > label.clientWidth + 1)
+      problems.push(`cell ${cellOf(label)}: label "${label.innerText}" clipped ` +
+                    `(${label.scrollWidth} px of text in ${label.clientWidth} px)`);
+  }
+  // visible extent of an element's text: its text box, cut to the element's own box
+  // when the element hides what overflows it
+  const textRect = (el) => {
+    const range = document.createRange();
+    range.selectNodeContents(el);
+    const t = range.getBoundingClientRect();
+    const b = getComputedStyle(el).overflowX === 'visible' ? t : el.getBoundingClientRect();
+    const left = Math.max(t.left, b.left), right = Math.min(t.right, b.right);
+    const top = Math.max(t.top, b.top), bottom = Math.min(t.bottom, b.bottom);
+    return right > left && bottom > top ? {left, right, top, bottom} : null;
+  };
+  const overlap = (a, b) => a && b && Math.min(a.right, b.right) - Math.max(a.left, b.left) > 1 &&
+                            Math.min(a.bottom, b.bottom) - Math.max(a.top, b.top) > 1;
+  document.querySelectorAll('.nlctrl-panel').forEach((panel, pi) => {
+    const rows = [];
+    for (const s of panel.querySelectorAll('.nlctrl-slider')) {
+      const label = s.querySelector('.widget-label');
+      const track = s.querySelector('.slider-container') || s.querySelector('.slider');
+      const readout = s.querySelector('.widget-readout');
+      const box = s.parentElement.classList.contains('widget-hbox') ? s.parentElement : null;
+      const note = box ? box.querySelector('.widget-html-content') : null;
+      const name = label ? label.innerText.trim() : '?';
+      const items = [[`label "${name}"`, label && textRect(label)],
+                     [`slider ${name}`, track && track.getBoundingClientRect()],
+                     [`readout of ${name}`, readout && readout.getBoundingClientRect()],
+                     [`note "${note ? note.innerText.trim() : ''}"`, note && textRect(note)]];
+      if (overlap(items[0][1], items[1][1]))
+        problems.push(`panel ${pi}: label "${name}" runs into its own slider`);
+      rows.push(items);
+    }
+    const extent = (items) => {
+      const rs = items.map(([, r]) => r).filter(Boolean);
+      return {left: Math.min(...rs.map(r => r.left)), right: Math.max(...rs.map(r => r.right)),
+              top: Math.min(...rs.map(r => r.top)), bottom: Math.max(...rs.map(r => r.bottom))};
+    };
+    for (let i = 0; i < rows.length; i++)
+      for (let j = i + 1; j < rows.length; j++) {
+        for (const [na, ra] of rows[i])
+          for (const [nb2, rb] of rows[j])
+            if (overlap(ra, rb)) problems.push(`panel ${pi}: ${na} runs into ${nb2}`);
+        // side by side on one line: a clear gap, so each description stays with its slider
+        const a = extent(rows[i]), b = extent(rows[j]);
+        const sameLine = Math.min(a.bottom, b.bottom) - Math.max(a.top, b.top) > 1;
+        const gap = b.left - a.right;
+        if (sameLine && gap >= -1 && gap < MIN_GAP) {
+          const last = rows[i].filter(([, r]) => r).pop()[0];
+          problems.push(`panel ${pi}: ${last} is only ${Math.round(gap)} px before ` +
+                        `${rows[j][0][0]} (reads as one)`);
+        }
+      }
+  });
+  return problems;
+}"""
+
+_JS_PANEL_HEIGHTS = """() => [...document.querySelectorAll('.nlctrl-panel')].map(
+  p => Math.round(p.getBoundingClientRect().height))"""
+
+_JS_RUN_CELL = """async ([path, index]) => {
+  const app = window.jupyterapp;
+  const w = (__FIND__)(path);
+  w.content.activeCellIndex = index;
+  await app.commands.execute('notebook:run-cell');
+}""".replace("__FIND__", _JS_FIND)
+
+_JS_CELL = """([path, index]) => {
+  const w = (__FIND__)(path);
+  const cell = w.content.widgets[index];
+  const running = !!(cell.promptNode && cell.promptNode.textContent.includes('*'));
+  return {count: cell.model.executionCount, running, outputs: cell.model.outputs.toJSON(),
+          status: w.sessionContext.session.kernel.status};
+}""".replace("__FIND__", _JS_FIND)
+
+# the feedback box of a check as the student sees it: its words and its colour
+_JS_FEEDBACK = """(cellEl) => {
+  const box = cellEl.querySelector('.jp-OutputArea-output [role=status]');
+  if (!box) return null;
+  return {text: box.innerText, border: getComputedStyle(box).borderLeftColor};
+}"""
