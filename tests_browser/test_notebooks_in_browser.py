@@ -98,6 +98,18 @@ def _shown(value, fmt: str) -> str:
     return format(float(value), fmt)
 
 
+def _readout(text: str) -> str:
+    """A slider readout as Python formats it (the page writes U+2212 for minus)."""
+    return text.replace("\u2212", "-")
+
+
+def _same(a, b, step: float) -> bool:
+    """Equal as slider values: the page and the kernel compute a grid point
+    ``low + k * step`` each in its own floating point, so they may differ in the last
+    bits; half a millionth of a step apart is the same grid point."""
+    return math.isclose(float(a), float(b), rel_tol=0.0, abs_tol=step * 1e-6)
+
+
 def _disagreements(kernel: list[dict], page: list[dict], *, defaults: bool) -> list[str]:
     """Where the page, the kernel (and, with ``defaults``, the panels' defaults) differ."""
     problems = []
@@ -112,16 +124,16 @@ def _disagreements(kernel: list[dict], page: list[dict], *, defaults: bool) -> l
         for ks, ps in zip(kp["sliders"], pp["sliders"], strict=True):
             where = f"panel {i} slider {ks['name']}"
             kernel_shown = _shown(ks["value"], ks["format"])
-            if ps["readout"] != kernel_shown:
+            if _readout(ps["readout"]) != kernel_shown:
                 problems.append(
                     f"{where}: page shows {ps['readout']}, kernel has {ks['value']!r}"
                     + (f", default {ks['default']!r}" if defaults else "")
                 )
-            if not math.isclose(ks["widget"], ks["value"], abs_tol=ks["step"] * 1e-6):
+            if not _same(ks["widget"], ks["value"], ks["step"]):
                 problems.append(
                     f"{where}: kernel slider widget {ks['widget']!r}, panel.values {ks['value']!r}"
                 )
-            if defaults and ks["value"] != ks["default"]:
+            if defaults and not _same(ks["value"], ks["default"], ks["step"]):
                 problems.append(
                     f"{where}: kernel {ks['value']!r} (page {ps['readout']}) is not the "
                     f"default {ks['default']!r}"
@@ -134,6 +146,8 @@ def _disagreements(kernel: list[dict], page: list[dict], *, defaults: bool) -> l
                 )
         if defaults and not kp["ok"]:
             problems.append(f"panel {i}: opens with a failure: {kp['status']}")
+        if defaults and "parameters changed" in kp["status"]:
+            problems.append(f"panel {i}: after Run All, nobody touched it, yet: {kp['status']}")
         if kp["status"] not in pp["status"]:
             problems.append(f"panel {i}: page status {pp['status']!r}, kernel {kp['status']!r}")
     return problems
@@ -171,6 +185,10 @@ def _settle(opened, timeout: float = 8.0):
 
 def _slider_values(kernel_panel) -> dict:
     return {s["name"]: s["value"] for s in kernel_panel["sliders"]}
+
+
+def _same_values(kernel_panel, values: dict) -> bool:
+    return all(_same(s["value"], values[s["name"]], s["step"]) for s in kernel_panel["sliders"])
 
 
 def _find_exercise(cells):
@@ -260,7 +278,7 @@ def test_layout_on_screen(opened, screenshots, screen):
     assert not problems, "\n".join(dict.fromkeys(problems))
 
 
-def test_student_walkthrough(opened, screenshots):
+def test_student_moves_the_sliders_and_runs_the_next_cell(opened, screenshots):
     nb = opened.nb
     kernel, _ = _panels(opened)
     assert kernel, "no panel found in the notebook"
@@ -299,7 +317,7 @@ def test_student_walkthrough(opened, screenshots):
     moved = _slider_values(kernel[0])
     for index in {0, dragged}:
         s = kernel[0]["sliders"][index]
-        assert moved[s["name"]] != s["default"], f"slider {s['name']} did not move"
+        assert not _same(moved[s["name"]], s["default"], s["step"]), f"{s['name']} did not move"
 
     # 2. the next cell keeps the student's setting
     following = [c["index"] for c in cells if c["index"] > panel_cell]
@@ -312,14 +330,16 @@ def test_student_walkthrough(opened, screenshots):
         )
         kernel, page = _settle(opened)
         problems = _disagreements(kernel, page, defaults=False)
-        if _slider_values(kernel[0]) != moved:
+        if not _same_values(kernel[0], moved):
             problems.append(
                 f"running cell {following[0]} changed the panel from {moved} to "
                 f"{_slider_values(kernel[0])}"
             )
         assert not problems, "\n".join(problems)
 
-    # 3. one exercise, wrongly and then with the reference solution
+
+def test_student_answers_an_exercise_wrongly_then_rightly(opened):
+    nb = opened.nb
     found = _find_exercise(nb.cells())
     assert found, "no exercise cell (name = ... then nb.check_...(name)) found"
     cell, match, check = found
