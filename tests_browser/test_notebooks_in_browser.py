@@ -202,15 +202,23 @@ def _find_exercise(cells):
     return None
 
 
-def _solution_source(stem: str, check: str) -> str | None:
+def _solution_source(stem: str, check: str, name: str) -> str | None:
+    """What a student pastes from the reference solution: its import cell, then the cells
+    from the one that assigns ``name`` to the one that calls ``nb.<check>``."""
     path = SOLUTIONS / f"{stem}_solutions.ipynb"
     if not path.exists():
         return None
-    for cell in json.loads(path.read_text())["cells"]:
-        source = "".join(cell["source"])
-        if cell["cell_type"] == "code" and re.search(rf"\bnb\.{check}\(", source):
-            return source
-    return None
+    code = [
+        "".join(c["source"])
+        for c in json.loads(path.read_text())["cells"]
+        if c["cell_type"] == "code"
+    ]
+    calls = [i for i, src in enumerate(code) if re.search(rf"\bnb\.{check}\(", src)]
+    if not calls:
+        return None
+    assigns = re.compile(rf"^\s*(?:\w+\s*,\s*)*{name}\s*(?:,\s*\w+\s*)*=(?!=)", re.M)
+    start = max((i for i in range(calls[0] + 1) if assigns.search(code[i])), default=calls[0])
+    return "\n\n".join(dict.fromkeys([code[0], *code[start : calls[0] + 1]]))
 
 
 # ----------------------------------------------------------------------------- the tests
@@ -354,10 +362,12 @@ def test_student_answers_an_exercise_wrongly_then_rightly(opened):
     assert feedback, f"cell {index}: no feedback box after a wrong answer"
     assert "Not yet" in feedback["text"] and feedback["border"] == RED, feedback
 
-    solution = _solution_source(opened.stem, check)
+    solution = _solution_source(opened.stem, check, match.group(1))
     if solution is None:
         pytest.skip(f"no reference solution calls nb.{check} in {SOLUTIONS.name}/")
     nb.type_into_cell(index, solution)
+    typed = next(c for c in nb.cells() if c["index"] == index)["source"]
+    assert typed == solution, "the editor changed the pasted solution"
     state = nb.run_typed_cell(index)
     assert not _errors_in(state["outputs"]), _errors_in(state["outputs"])
     feedback = nb.feedback(index)
