@@ -202,9 +202,10 @@ def _find_exercise(cells):
     return None
 
 
-def _solution_source(stem: str, check: str, name: str) -> str | None:
-    """What a student pastes from the reference solution: its import cell, then the cells
-    from the one that assigns ``name`` to the one that calls ``nb.<check>``."""
+def _solution_source(stem: str, check: str) -> str | None:
+    """What a student pastes from the reference solution: every code cell up to the
+    first one that calls ``nb.<check>`` (its imports and the working that the answer
+    uses; the exercise picked is a notebook's first, so this is its solution)."""
     path = SOLUTIONS / f"{stem}_solutions.ipynb"
     if not path.exists():
         return None
@@ -214,11 +215,7 @@ def _solution_source(stem: str, check: str, name: str) -> str | None:
         if c["cell_type"] == "code"
     ]
     calls = [i for i, src in enumerate(code) if re.search(rf"\bnb\.{check}\(", src)]
-    if not calls:
-        return None
-    assigns = re.compile(rf"^\s*(?:\w+\s*,\s*)*{name}\s*(?:,\s*\w+\s*)*=(?!=)", re.M)
-    start = max((i for i in range(calls[0] + 1) if assigns.search(code[i])), default=calls[0])
-    return "\n\n".join(dict.fromkeys([code[0], *code[start : calls[0] + 1]]))
+    return "\n\n".join(code[: calls[0] + 1]) if calls else None
 
 
 # ----------------------------------------------------------------------------- the tests
@@ -362,7 +359,7 @@ def test_student_answers_an_exercise_wrongly_then_rightly(opened):
     assert feedback, f"cell {index}: no feedback box after a wrong answer"
     assert "Not yet" in feedback["text"] and feedback["border"] == RED, feedback
 
-    solution = _solution_source(opened.stem, check, match.group(1))
+    solution = _solution_source(opened.stem, check)
     if solution is None:
         pytest.skip(f"no reference solution calls nb.{check} in {SOLUTIONS.name}/")
     nb.type_into_cell(index, solution)
