@@ -173,8 +173,9 @@ def sensitivity_panel(*, backend: str = "auto") -> Panel:
             dict(xlabel="t [s]", ylabel="speed error v [m/s]", legend=True),
         ],
         title="What a feedback loop can and cannot reject",
-        prompt="slide the wind frequency up past the peak of |S|: the loop now amplifies the "
-        "wind; raise kp and watch the dip deepen while the peak grows (the waterbed).",
+        prompt="slide the wind frequency up past about 8 rad/s, where |S| > 1: the loop now "
+        "amplifies the wind (more speed error than open loop); back at 0.5 rad/s raise kp to 20: "
+        "|S| drops around 1 rad/s while its peak grows from 1.13 to 1.27 (the waterbed).",
         backend=backend,
     )
 
@@ -238,9 +239,10 @@ def feedforward_panel(*, backend: str = "auto") -> Panel:
         ],
         choices={"plant": ["first order", "second order", "RHP zero"]},
         title="Feedforward with feedback trim: X = P U + D",
-        prompt="set model_error to 0.5: feedforward alone leaves a third of d, the trim removes "
-        "most of it; add noise_std 0.1 and shrink tau: the inverse turns noise into a "
-        "chattering input; pick 'RHP zero' and see the mirrored inverse fall short.",
+        prompt="set model_error to 0.5: feedforward alone leaves half of d (x = -0.5 d), the "
+        "trim removes most of it; add noise_std 0.1 and shrink tau: the inverse turns the noise "
+        "into a chattering input and every feedforward output gets noisier; pick 'RHP zero' "
+        "with model_error and noise_std back at 0: the mirrored inverse falls short.",
         backend=backend,
     )
 
@@ -383,7 +385,7 @@ def cascade_panel(*, backend: str = "auto") -> Panel:
         ],
         title="Cascade (PI speed inside P position) vs one PID on position",
         prompt="raise the outer gain kp towards 10: the ratio falls below 2 and the step rings "
-        "(the loops couple); past about 16 the cascade is unstable. Then lower kv and see "
+        "(the loops couple); past about 17 the cascade is unstable. Then lower kv and see "
         "the wind error grow.",
         backend=backend,
         figsize=(9.0, 3.6),
@@ -408,8 +410,10 @@ def family_panel(*, backend: str = "auto") -> Panel:
     def draw(*axes):
         out = {}
         for ax, name in zip(axes, ("single", "cascade"), strict=True):
-            for i in range(n):
-                out[f"{name} {i}"] = ax.plot(t, np.zeros_like(t), color=f"C{i}", lw=1.2)[0]
+            for i, label in enumerate(_MEMBERS):
+                out[f"{name} {i}"] = ax.plot(
+                    t, np.zeros_like(t), color=f"C{i}", lw=1.2, label=label
+                )[0]
         return out
 
     def update(v, art):
@@ -442,16 +446,27 @@ def family_panel(*, backend: str = "auto") -> Panel:
                 ylim=(-0.2, 2.0),
                 ylabel="position p [m] (1 m step)",
             ),
-            dict(xlabel="t [s]", title="cascade design", ylim=(-0.2, 2.0)),
+            dict(
+                xlabel="t [s]",
+                title="cascade design",
+                ylim=(-0.2, 2.0),
+                # beside the axes, never over the responses
+                legend=dict(
+                    title="parameter", loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8
+                ),
+            ),
         ],
         subplots=dict(sharey=True),
         choices={"parameter": ["mass", "actuator lag"]},
         title="A fixed nominal design on plants it was not designed for",
         prompt="spread the mass by a factor 8: the PID loses stability at both ends, the "
-        "cascade does not; switch to 'actuator lag': now the cascade breaks first.",
+        "cascade does not; switch to 'actuator lag': the PID breaks first (already at spread 3, "
+        "on the slow motor), the cascade only past spread 5.",
         backend=backend,
         figsize=(9.0, 3.6),
     )
 
 
 _KW = {"mass": "mass", "actuator lag": "actuator_lag"}
+#: legend of the family panel: member i has factor spread ** (i / 2 - 1)
+_MEMBERS = ("x 1/spread", "x 1/sqrt(spread)", "nominal", "x sqrt(spread)", "x spread")

@@ -56,6 +56,47 @@ def _note(tr) -> str | None:
     return None
 
 
+def _estimates_note(tr, error: str, estimates: dict, window: float = 10.0) -> str:
+    """Say what the adaptation did: converged, not converged, or estimates diverging.
+
+    ``error`` names the tracking-error output; ``estimates`` maps each estimated output to
+    its true value. The verdict reads the last ``window`` seconds: the largest tracking
+    error there (below 0.02 counts as converged), and how far each estimate ends from its
+    true value (within 2 % of the true values' size). An estimate more
+    than ten times the size of the true values has run off (the run is bounded only
+    because the simulation stops): the status says the estimates diverge.
+
+    Examples
+    --------
+    >>> class Run(dict):  # a Trajectory's interface: status, t and tr[name]
+    ...     status, t = "ok", np.linspace(0.0, 30.0, 31)
+    >>> tr = Run(e=0 * Run.t, k=3 + 0 * Run.t)
+    >>> _estimates_note(tr, "e", {"k": 3.0})
+    'converged: k = 3.00 (true 3.00); tracking error 0.0e+00 at the end'
+    >>> tr["k"] = -800 * Run.t / 30
+    >>> _estimates_note(tr, "e", {"k": 3.0})[:40]
+    'estimates DIVERGE: k = -800.00 (true 3.0'
+    """
+    escaped = _note(tr)
+    if escaped:
+        return escaped
+    late = tr.t >= tr.t[-1] - window
+    e_end = float(np.max(np.abs(tr[error][late])))
+    ends = {name: float(tr[name][-1]) for name in estimates}
+    size = 1.0 + max(abs(v) for v in estimates.values())
+    drift = max(float(np.max(np.abs(tr[name]))) for name in estimates)
+    off = max(abs(ends[name] - true) for name, true in estimates.items())
+    where = ", ".join(f"{n} = {ends[n]:.2f} (true {v:.2f})" for n, v in estimates.items())
+    tail = f"; tracking error {e_end:.1e} at the end"
+    if drift > 10.0 * size:
+        return f"estimates DIVERGE: {where}{tail}"
+    if e_end < 0.02 and off < 0.02 * size:
+        return f"converged: {where}{tail}"
+    if e_end < 0.02:
+        return f"tracking error -> 0, estimates NOT converged: {where}{tail}"
+    return f"NOT converged within {tr.t[-1]:.0f} s: {where}{tail}"
+
+
 def scheduling_panel(**panel_kwargs):
     """Panel: gain scheduling during the dive-and-accelerate manoeuvre.
 
@@ -68,7 +109,11 @@ def scheduling_panel(**panel_kwargs):
     >>> panel.set(controller="fixed, designed at 2 kPa"); panel.status
     'diverged: escaped at t = 12.20 s'
     """
-    from nlctrl_helpers.course.nb03_adaptive.gain_scheduling import fly, scheduling_parameters
+    from nlctrl_helpers.course.nb03_adaptive.gain_scheduling import (
+        fly,
+        scheduling_parameters,
+        tracking_rms,
+    )
 
     t0 = np.linspace(0, 20, 401)
 
@@ -94,7 +139,11 @@ def scheduling_panel(**panel_kwargs):
             line.set_data(tr.t, tr[key])
         q_line.set_data(tr.t, tr["qbar"])
         kp_line.set_data(tr.t, tr["kp"])
-        return _note(tr)
+        e = np.abs(tr["e"][np.isfinite(tr["e"])])
+        return _note(tr) or (
+            f"tracking error theta - theta_m: rms {tracking_rms(tr):.4f} rad, "
+            f"peak {e.max():.3f} rad"
+        )
 
     return panel_from(
         scheduling_parameters(),
@@ -145,7 +194,10 @@ def mrac_panel(**panel_kwargs):
         ell.set_visible(ref != "none")
         ks.set_data(tr.t, np.full(tr.t.size, values["a"] + values["a_m"]))
         ls.set_data(tr.t, np.full(tr.t.size, values["a_m"]))
-        return _note(tr)
+        truth = {"k": values["a"] + values["a_m"]}
+        if ref != "none":
+            truth["l"] = values["a_m"]
+        return _estimates_note(tr, "e", truth)
 
     return _estimates_panel(
         first_order_parameters(),
@@ -156,7 +208,8 @@ def mrac_panel(**panel_kwargs):
         "gains",
         choices={"reference": ["none", "step", "sine", "square"]},
         title="MRAC of xdot = a x + u",
-        prompt="with reference 'none' k stops short of k*; switch to 'sine' and it converges. "
+        prompt="with reference 'none' k stops short of k* while the error dies out; switch to "
+        "'sine' and k, l head for k*, l* (raise gamma to 5 and they get there within 30 s). "
         "Try A = 0 with 'sine': no excitation, no convergence.",
         **panel_kwargs,
     )
@@ -223,7 +276,7 @@ def second_order_panel(**panel_kwargs):
             line.set_data(tr.t, tr[key])
         s1.set_data(tr.t, np.full(tr.t.size, values["a1"] - 2))
         s2.set_data(tr.t, np.full(tr.t.size, values["a2"] - 1))
-        return _note(tr)
+        return _estimates_note(tr, "e", {"theta1": values["a1"] - 2, "theta2": values["a2"] - 1})
 
     return _estimates_panel(
         second_order_parameters(),
@@ -234,7 +287,8 @@ def second_order_panel(**panel_kwargs):
         "parameters",
         choices={"law": list(_LAWS), "reference": ["sine", "square", "step"]},
         title="Adaptive laws for ydd = -a1 yd - a2 y + u",
-        prompt="MIT rule: push gamma past 8 (A = 1) and the parameters stop converging; "
-        "at A = 3 and gamma = 40 it diverges. Switch the law to 'Lyapunov' at the same gamma.",
+        prompt="MIT rule: push gamma past 8 (A = 1) and the parameters stop converging; at "
+        "gamma = 20 they run away, and at A = 3 and gamma = 40 the loop escapes. Switch the law "
+        "to 'Lyapunov' at the same gamma.",
         **panel_kwargs,
     )

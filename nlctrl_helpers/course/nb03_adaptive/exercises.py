@@ -92,7 +92,12 @@ check_threshold_scaling = make_number_check(
 #: Exercise 5: the proportional gain ``kp`` of the design at ``qbar = 10 kPa``.
 check_schedule_gain = make_number_check(
     0.2,
-    hints=[(0.45, "m_alpha is negative.")],
+    hints=[
+        (0.7, "Check the sign of m_alpha: it is -0.5, so omega^2/qbar + m_alpha = 0.9 - 0.5."),
+        (0.45, "You left out m_alpha (it is negative: -0.5)."),
+        (0.4, "Divide by m_delta = 2."),
+        (-0.24955, "qbar enters in kPa: use 10, not 10 000."),
+    ],
     name="your gain kp",
     rtol=1e-3,
 )
