@@ -49,3 +49,19 @@ def test_equivalent_forms_are_accepted():
     assert nb03.check_ldot(-(e * r) * gamma).passed
     assert nb03.check_schedule_gain(1 / 5).passed
     assert nb03.check_lyapunov_conclusion("b").passed
+
+
+@pytest.mark.parametrize(
+    ("wrong", "hint"),
+    [
+        (0.7, "sign"),
+        (-0.2, "sign"),
+        (0.45, "left out m_alpha"),
+        (0.4, "m_delta"),
+        (-0.24955, "kPa"),
+    ],
+)
+def test_schedule_gain_hints_name_the_likely_mistake(wrong, hint):
+    # 0.7 is the sign error on m_alpha: the hint must say so, not just "too large"
+    result = nb03.check_schedule_gain(wrong)
+    assert not result.passed and hint in result.hint and "too large" not in result.hint

@@ -93,9 +93,9 @@ check_threshold_scaling = make_number_check(
 check_schedule_gain = make_number_check(
     0.2,
     hints=[
-        (0.7, "Check the sign of m_alpha: it is -0.5, so omega^2/qbar + m_alpha = 0.9 - 0.5."),
+        (0.7, "A sign error: m_alpha = -0.5 is negative, and it enters the formula with its sign."),
         (0.45, "You left out m_alpha (it is negative: -0.5)."),
-        (0.4, "Divide by m_delta = 2."),
+        (0.4, "Check the formula: the whole bracket is divided by m_delta."),
         (-0.24955, "qbar enters in kPa: use 10, not 10 000."),
     ],
     name="your gain kp",
