@@ -123,6 +123,9 @@ def scheduling_panel(**panel_kwargs):
         )
         lines[2].set_linestyle(":")
         ax1.set_ylabel("pitch [rad]")
+        ax1.set_xlabel("")  # the shared time axis is labelled once, below
+        # one row above the +-0.05 rad curves, never over them
+        ax1.legend(loc="upper center", ncol=3, fontsize="small", frameon=False)
         _, _, (q_line,) = plot_time_response(ax2, t0, np.zeros(t0.size), ["qbar"], "kPa")
         ax3 = ax2.twinx()
         (kp_line,) = ax3.plot(t0, np.zeros(t0.size), color="tab:red", label="kp")
