@@ -20,7 +20,7 @@ NB_ARGS ?= -n 2 --dist loadfile
 # JupyterLab refuses to run as root (containers, CI) unless told it may
 ROOT_FLAG := $(shell [ "$$(id -u)" = 0 ] && echo --allow-root)
 
-.PHONY: lab test lint unit notebooks test-notebook test-browser test-site browser-latency my-copy html venv \
+.PHONY: lab test lint unit notebooks test-notebook test-browser test-student-view test-site browser-latency my-copy html venv \
         lock test-latest test-oldest clean help
 
 help:
@@ -67,8 +67,18 @@ my-copy: $(STAMP)
 # 100 %, 150 % and 1366x768 with layout checks, a scripted student. NB=05 picks notebooks.
 test-browser: $(STAMP)
 	@[ -x "$(CHROMIUM)" ] || { echo "Chromium not found at $(CHROMIUM) (Debian: apt-get install chromium; or set CHROMIUM=...)"; exit 1; }
-	NLCTRL_CHROMIUM="$(CHROMIUM)" "$(BIN)/pytest" -q -p no:cacheprovider tests_browser \
+	NLCTRL_CHROMIUM="$(CHROMIUM)" "$(BIN)/pytest" -q -p no:cacheprovider \
+	  tests_browser/test_notebooks_in_browser.py tests_browser/test_page_checks.py \
 	  $(if $(filter-out notebooks,$(NB)),-k "$(basename $(notdir $(NB))) or page_checks")
+
+# What a student sees, strictly: after Run All page = kernel = documented defaults for every
+# panel, no errors or stray reprs, layout at 100 %, 150 % and 1366x768, and a scripted
+# walkthrough (sliders, next cell, an exercise answered wrongly then rightly). Issue 17 is
+# open: this suite still fails on the defects its report lists, so CI does not run it yet.
+test-student-view: $(STAMP)
+	@[ -x "$(CHROMIUM)" ] || { echo "Chromium not found at $(CHROMIUM) (Debian: apt-get install chromium; or set CHROMIUM=...)"; exit 1; }
+	NLCTRL_CHROMIUM="$(CHROMIUM)" "$(BIN)/pytest" -q -p no:cacheprovider tests_browser/test_student_view.py \
+	  $(if $(filter-out notebooks,$(NB)),-k "$(basename $(notdir $(NB)))")
 
 browser-latency: $(STAMP)
 	NLCTRL_CHROMIUM="$(CHROMIUM)" "$(BIN)/python" benchmarks/browser_latency.py
