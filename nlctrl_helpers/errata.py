@@ -31,6 +31,7 @@ True
 
 from __future__ import annotations
 
+import html
 import importlib
 import importlib.util
 import pkgutil
@@ -116,44 +117,81 @@ class Erratum:
         prefix = "test_erratum_" if self.is_erratum else "test_beyond_"
         return prefix + self.slug
 
-    def to_markdown(self) -> str:
-        """Render the row as a Markdown block (used by the box).
+    @property
+    def test_id(self) -> str:
+        """Pytest node id of the test that proves the row (for lecturers).
 
         Examples
         --------
-        >>> "**Correct:**" in get("4.4-lyap-eq").to_markdown()
+        >>> get("4.6.1-nu").test_id
+        'tests/course/test_nb05_errata.py::test_erratum_e4_6_1_nu'
+        """
+        return f"tests/course/test_nb{self.notebook[:2]}_errata.py::{self.test_name}"
+
+    @property
+    def _labels(self) -> tuple[str, str, str]:
+        if self.is_erratum:
+            return ("What the notes say", "The correction", "Why")
+        return ("What the notes show (right)", "Going further", "Why it matters")
+
+    def to_markdown(self) -> str:
+        """Render the row as a callout: Markdown (with LaTeX) inside a styled ``<div>``.
+
+        The ``<div>`` lines are separated from the Markdown by blank lines, so both
+        JupyterLab and the book (MyST) render the bold labels and the ``$...$`` maths
+        inside the box. An erratum has an orange left border, a "Beyond the notes" row a
+        blue one; a small muted last line names the test that proves the row.
+
+        Examples
+        --------
+        >>> md = get("4.4-lyap-eq").to_markdown()
+        >>> "**Erratum (notes 4.4)**" in md and "**The correction:**" in md
         True
-        >>> get("4.6.3-claim").to_markdown().startswith("**Beyond the notes")
+        >>> "**Beyond the notes (notes 4.6.3)**" in get("4.6.3-claim").to_markdown()
         True
         """
-        if self.is_erratum:
-            return (
-                f"**Erratum (notes {self.section}, {self.location})**\n\n"
-                f"**The notes write:** {self.notes_say}\n\n"
-                f"**Correct:** {self.correction}\n\n"
-                f"**Why:** {self.why}\n\n"
-                f"*Checked by the unit test `{self.test_name}` and an assert cell below.*"
-            )
+        css, border, background = _BOX_STYLE[self.kind]
+        say, correct, why = self._labels
         return (
-            f"**Beyond the notes (notes {self.section}, {self.location})**\n\n"
-            f"**The notes show:** {self.notes_say} *(this is right)*\n\n"
-            f"**Going further:** {self.correction}\n\n"
-            f"**Why:** {self.why}\n\n"
-            f"*Not an error of the notes. Checked by the unit test `{self.test_name}`.*"
+            f'<div class="nlctrl-callout {css}" style="border-left:6px solid {border};'
+            f"background:{background};color:#1f2328;padding:0.3em 1em;margin:0.6em 0;"
+            'border-radius:3px">\n\n'
+            f"**{self.title} (notes {self.section})** &middot; {self.location}\n\n"
+            f"**{say}:** {self.notes_say}\n\n"
+            f"**{correct}:** {self.correction}\n\n"
+            f"**{why}:** {self.why}\n\n"
+            f'<p class="nlctrl-lecturer-note" style="font-size:0.8em;color:#57606a;'
+            f"margin:0.4em 0 0.2em\">lecturer's note: proved by "
+            f"<code>{html.escape(self.test_id)}</code></p>\n\n"
+            "</div>"
         )
 
-    def _repr_markdown_(self) -> str:
-        return self.to_markdown()
+    def to_text(self) -> str:
+        """Render the row as plain text (terminals, ``text/plain``).
 
-    def _repr_html_(self) -> str:
-        import html
+        Examples
+        --------
+        >>> get("4.6.1-nu").to_text().splitlines()[0]
+        'Erratum (notes 4.6.1, control law (4.33))'
+        """
+        say, correct, why = self._labels
+        return (
+            f"{self.title} (notes {self.section}, {self.location})\n"
+            f"{say}: {self.notes_say}\n{correct}: {self.correction}\n{why}: {self.why}"
+        )
 
-        body = html.escape(self.to_markdown()).replace("\n\n", "<br><br>")
-        if self.is_erratum:
-            css, style = "nlctrl-erratum", "border-left:6px solid #d9822b;background:#fff6ec"
-        else:
-            css, style = "nlctrl-beyond", "border-left:6px solid #3b7dd8;background:#eef4fc"
-        return f'<div class="{css}" style="{style};padding:0.6em 1em;margin:0.5em 0">{body}</div>'
+    def __str__(self) -> str:
+        return self.to_text()
+
+    def _repr_mimebundle_(self, include=None, exclude=None) -> dict:
+        return {"text/markdown": self.to_markdown(), "text/plain": self.to_text()}
+
+
+# kind -> (CSS class, left-border colour, background); text #1f2328 on these is WCAG AAA
+_BOX_STYLE = {
+    "erratum": ("nlctrl-erratum", "#c15c00", "#fff4e5"),
+    "beyond": ("nlctrl-beyond", "#1f5fbf", "#eaf2fd"),
+}
 
 
 _KINDS = ("erratum", "beyond")
@@ -226,14 +264,15 @@ def show_erratum(erratum_id: str):
 
     Examples
     --------
-    >>> show_erratum("4.6.1-nu").id  # doctest: +ELLIPSIS
-    <IPython.core.display.Markdown object>
+    >>> show_erratum("4.6.1-nu").id  # outside a notebook: the text form
+    Erratum (notes 4.6.1, control law (4.33))
+    What the notes say: ...
     '4.6.1-nu'
     """
-    from IPython.display import Markdown, display
+    from IPython.display import display
 
     row = get(erratum_id)
-    display(Markdown("> " + row.to_markdown().replace("\n", "\n> ")))
+    display(row)
     return row
 
 

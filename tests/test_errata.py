@@ -8,6 +8,7 @@ import pytest
 from nlctrl_helpers import errata
 
 TESTS = pathlib.Path(__file__).parent
+ROOT = TESTS.parent
 
 
 def _test_function_names():
@@ -115,7 +116,8 @@ def test_beyond_rows_are_not_errata():
         assert row.category == "further" and row.test_name.startswith("test_beyond_")
         assert "Erratum" not in row.to_markdown() and row.title == "Beyond the notes"
     for row in errata.errata("erratum"):
-        assert row.to_markdown().startswith("**Erratum") and row.title == "Erratum"
+        assert f"**Erratum (notes {row.section})**" in row.to_markdown()
+        assert row.title == "Erratum"
 
 
 def test_every_row_has_a_one_line_verdict():
@@ -131,11 +133,53 @@ def test_tables_keep_the_kinds_apart():
     assert not any(f"| {r.id} |" in beyond for r in errata.errata("erratum"))
 
 
-def test_show_erratum_titles_the_box_by_kind():
-    from IPython.display import Markdown
+def test_box_is_a_callout_with_three_labelled_parts_and_a_lecturer_note():
+    for row_id, css, labels in [
+        ("4.4-lyap-eq", "nlctrl-erratum", ("What the notes say", "The correction", "Why")),
+        ("4.6.3-claim", "nlctrl-beyond", ("What the notes show (right)", "Going further")),
+    ]:
+        row = errata.get(row_id)
+        md = row.to_markdown()
+        assert md.startswith(f'<div class="nlctrl-callout {css}"') and md.endswith("</div>")
+        assert "border-left:6px solid" in md.splitlines()[0]
+        assert f"**{row.title} (notes {row.section})**" in md
+        for label in labels:
+            assert f"**{label}:**" in md
+        # the test name is only in the small muted lecturer's line, as a pytest node id
+        (note,) = [line for line in md.splitlines() if row.test_name in line]
+        assert note.startswith('<p class="nlctrl-lecturer-note"') and "lecturer's note" in note
+        assert f"{row.test_id}" in note and (ROOT / row.test_id.split("::")[0]).is_file()
+        assert "Checked by the unit test" not in md
+    # the other kind's colour: the two boxes differ
+    err, beyond = (
+        errata.get(i).to_markdown().splitlines()[0] for i in ("4.4-lyap-eq", "4.6.3-claim")
+    )
+    assert err.split("border-left:")[1][:20] != beyond.split("border-left:")[1][:20]
 
-    html_beyond = errata.get("4.6.3-claim")._repr_html_()
-    html_err = errata.get("4.4-lyap-eq")._repr_html_()
-    assert "nlctrl-beyond" in html_beyond and "Beyond the notes" in html_beyond
-    assert "nlctrl-erratum" in html_err and "Erratum" in html_err
-    assert isinstance(Markdown("x"), Markdown)
+
+def test_box_html_wrapper_is_separated_by_blank_lines_so_markdown_and_maths_render():
+    """CommonMark (JupyterLab's marked, the book's MyST) ends an HTML block at a blank
+    line, so the labels' **bold** and the ``$...$`` maths between the ``<div>`` lines are
+    parsed as Markdown; maths stays in the text/markdown form, which JupyterLab typesets."""
+    from markdown_it import MarkdownIt
+
+    row = errata.get("4.4-lyap-eq")
+    bundle = row._repr_mimebundle_()
+    assert set(bundle) == {"text/markdown", "text/plain"}  # no text/html: it would win
+    md = bundle["text/markdown"]
+    assert "$" in row.notes_say and row.notes_say in md and row.correction in md
+    html = MarkdownIt("commonmark").render(md)
+    assert "<strong>The correction:</strong>" in html and "**" not in html
+    assert html.startswith('<div class="nlctrl-callout nlctrl-erratum"')
+    assert (
+        bundle["text/plain"].startswith("Erratum (notes 4.4,") and "<" not in bundle["text/plain"]
+    )
+
+
+def test_show_erratum_displays_the_callout_bundle(monkeypatch):
+    import IPython.display
+
+    shown = []
+    monkeypatch.setattr(IPython.display, "display", lambda *objs, **kw: shown.extend(objs))
+    row = errata.show_erratum("4.6.3-claim")
+    assert shown == [row] and "nlctrl-beyond" in row._repr_mimebundle_()["text/markdown"]
