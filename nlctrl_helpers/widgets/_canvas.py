@@ -81,6 +81,33 @@ def resolve_backend(backend: str) -> str:
     return backend
 
 
+def load_ipympl():
+    """Import ipympl's notebook backend module without letting it take over pyplot.
+
+    ``import ipympl`` calls ``matplotlib.use("module://ipympl.backend_nbagg")``
+    whenever matplotlib is already imported, which switches *pyplot* to ipympl: after
+    the first panel, every ordinary ``plt.show()`` figure of the notebook would become
+    an interactive canvas with a "Figure N" caption. A panel only needs ipympl's
+    ``Canvas`` class for its own figure, so the pyplot backend in use before the import
+    (``inline`` in a notebook) is put back with the public :func:`matplotlib.use`.
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> before = matplotlib.get_backend()
+    >>> load_ipympl().__name__, matplotlib.get_backend() == before
+    ('ipympl.backend_nbagg', True)
+    """
+    if "ipympl.backend_nbagg" not in sys.modules:
+        import matplotlib
+
+        before = matplotlib.get_backend()
+        importlib.import_module("ipympl.backend_nbagg")
+        if matplotlib.get_backend() != before:
+            matplotlib.use(before)
+    return sys.modules["ipympl.backend_nbagg"]
+
+
 def png_bytes(canvas, compress_level: int = 1) -> bytes:
     r"""Encode the canvas's current pixels as PNG, without redrawing.
 
@@ -219,17 +246,17 @@ class IpymplDisplay:
     REPAINT_DELAYS = (0.3, 1.0)
 
     def __init__(self, fig: Figure):
-        from ipympl.backend_nbagg import Canvas, FigureManager
+        nbagg = load_ipympl()
 
         self.fig = fig
-        canvas = Canvas(fig)
+        canvas = nbagg.Canvas(fig)
         IpymplDisplay._count += 1
         # A manager is needed for frames to be sent; it is not registered with pyplot.
         # ipympl's Toolbar (created by the manager) trips a traitlets deprecation
         # warning about its own multiple inheritance; it is harmless.
         with warnings.catch_warnings():
             warnings.filterwarnings("ignore", "Passing unrecognized arguments", DeprecationWarning)
-            self.manager = FigureManager(canvas, -IpymplDisplay._count)
+            self.manager = nbagg.FigureManager(canvas, -IpymplDisplay._count)
         canvas.header_visible = False
         canvas.footer_visible = False
         canvas.toolbar_position = "right"
