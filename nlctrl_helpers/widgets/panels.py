@@ -70,6 +70,8 @@ __all__ = ["Panel"]
 
 PANEL_CLASS = "nlctrl-panel"
 STATUS_CLASS = "nlctrl-status"
+#: the panel display's ``text/plain`` line for a saved notebook reopened without its kernel
+RERUN_NOTE = "(run the cell to show the live panel)"
 
 _STATUS_STYLE = {
     "ok": "color:#1b5e20",
@@ -739,7 +741,8 @@ class Panel:
         if not self.closed:
             bundle = dict(self.widget._repr_mimebundle_(**kwargs) or {})
         bundle["image/png"] = base64.b64encode(self.png()).decode("ascii")
-        bundle["text/plain"] = repr(self)
+        # what a front end without the live widget (a reopened notebook) can show
+        bundle["text/plain"] = f"{self!r}\n{RERUN_NOTE}"
         return bundle
 
     def __repr__(self) -> str:
