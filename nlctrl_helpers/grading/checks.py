@@ -265,6 +265,68 @@ class AnswerCheck:
         text = f"<AnswerCheck for {self.name}: call it with your answer"
         return f"{text}; {self.description}>" if self.description else f"{text}>"
 
+    def _repr_markdown_(self) -> str:
+        """Show the check itself in a notebook: what to pass, and the options if any."""
+        asks = getattr(self._judge, "asks_for", "")
+        text = f"**Exercise check** for {self.name}: call it with your answer"
+        text += f" ({asks})." if asks else "."
+        options = getattr(self._judge, "options", None)
+        labels = getattr(self._judge, "labels", None)
+        if options and labels:
+            items = "\n".join(
+                f"- **{lab})** {opt}" for lab, opt in zip(labels, options, strict=True)
+            )
+            return f"{text} The options:\n\n{items}"
+        return f"{text} {self.description}" if self.description else text
+
+
+def expected_forms(check: AnswerCheck) -> tuple[str, ...]:
+    """Return the expected answer of ``check`` in the printed forms it accepts (tests only).
+
+    Tests use these strings to assert that a notebook does not give an answer away
+    before the exercise asks for it; a notebook must never show them. Expressions:
+    ``str``, LaTeX, and the expanded and factored forms; numbers: the value
+    rounded to 2, 3 and 4 significant figures; matrices: the sympy matrix and its
+    LaTeX; functions: the reference function's ``return`` expressions (from its
+    source); choices: the text of each correct option.
+
+    Parameters
+    ----------
+    check : AnswerCheck
+        A check built by one of the ``make_*_check`` factories (other checks have
+        no known answer and give ``()``).
+
+    Returns
+    -------
+    tuple of str
+        Distinct, non-empty forms.
+
+    Examples
+    --------
+    >>> expected_forms(make_number_check(0.7317))
+    ('0.73', '0.732', '0.7317')
+    >>> expected_forms(make_choice_check("b", ["stable", "unstable"]))
+    ('unstable',)
+    """
+    if not isinstance(check, AnswerCheck):
+        raise ValueError(f"check must be an AnswerCheck, got {kind_of(check)}")
+    forms = getattr(check._judge, "expected_forms", None)
+    if forms is None:
+        return ()
+    return tuple(dict.fromkeys(f.strip() for f in forms() if f and f.strip()))
+
+
+def _printed_forms(expr) -> list[str]:
+    """``str`` and LaTeX of ``expr`` and of its expanded and factored forms."""
+    forms = []
+    for variant in (lambda e: e, sympy.expand, sympy.factor):
+        try:
+            e = variant(expr)
+        except Exception:  # factor refuses some expressions (e.g. with Piecewise)
+            continue
+        forms += [str(e), sympy.latex(e)]
+    return forms
+
 
 # --------------------------------------------------------------------------- validation
 
@@ -351,6 +413,8 @@ def _check_listed(free, given, symbols) -> None:
 class _ExpressionExercise:
     """Expected expression, its values at the test points, and its hints."""
 
+    asks_for = "a sympy expression"
+
     def __init__(self, expected, symbols, hints, *, name, hint, rtol, atol, timeout):
         self.name = _check_name(name)
         self.rtol, self.atol = _tolerances(rtol, atol)
@@ -377,6 +441,9 @@ class _ExpressionExercise:
 
     def _agrees(self, values, expected_values) -> bool:
         return agrees(values, expected_values, self.rtol, self.atol, MIN_POINTS)
+
+    def expected_forms(self) -> list[str]:
+        return _printed_forms(self.expected)
 
     def __call__(self, answer) -> CheckResult:
         return _run_check(self._judge, answer, self.name, self.timeout)
@@ -565,6 +632,8 @@ def _author_number(value, what: str) -> complex:
 class _NumberExercise:
     """Expected number and typical wrong numbers."""
 
+    asks_for = "a number"
+
     def __init__(self, expected, hints, *, name, hint, rtol, atol):
         self.name = _check_name(name)
         self.rtol, self.atol = _tolerances(rtol, atol)
@@ -579,6 +648,15 @@ class _NumberExercise:
 
     def _close(self, a: complex, e: complex) -> bool:
         return abs(a - e) <= self.atol + self.rtol * max(abs(a), abs(e))
+
+    def expected_forms(self) -> list[str]:
+        e = self.expected
+        if not self._is_real(e):
+            return [f"{e:.{digits}g}" for digits in (2, 3, 4)]
+        return [  # positional, as prose writes it: 764.3 -> 760, 764, 764.3
+            np.format_float_positional(float(f"{e.real:.{digits}g}"), trim="-")
+            for digits in (2, 3, 4)
+        ]
 
     def __call__(self, answer) -> CheckResult:
         return _run_check(self._judge, answer, self.name, None)
@@ -743,6 +821,8 @@ def _shape_hint(got: tuple, want: tuple) -> str:
 class _MatrixExercise:
     """Expected vector or matrix (numeric or symbolic), its values and hints."""
 
+    asks_for = "a vector or matrix"
+
     def __init__(self, expected, symbols, hints, *, name, hint, rtol, atol, timeout):
         self.name = _check_name(name)
         self.rtol, self.atol = _tolerances(rtol, atol)
@@ -781,6 +861,13 @@ class _MatrixExercise:
 
     def _agrees(self, values, expected_values) -> bool:
         return agrees(values, expected_values, self.rtol, self.atol, self.min_points)
+
+    def expected_forms(self) -> list[str]:
+        matrix = sympy.Matrix(self.entries.tolist())
+        if self.symbolic:
+            return [str(matrix), sympy.latex(matrix), str(self.entries.tolist())]
+        values = self.values[0].real if np.all(self.values[0].imag == 0) else self.values[0]
+        return [str(values.tolist()), np.array2string(values, separator=", ")]
 
     def __call__(self, answer) -> CheckResult:
         return _run_check(self._judge, answer, self.name, self.timeout)
@@ -996,7 +1083,10 @@ def _output_array(value) -> np.ndarray | None:
 class _FunctionExercise:
     """Reference outputs at the sample inputs, and typical wrong functions."""
 
+    asks_for = "a Python function: pass the function itself, e.g. `check(f)`, not `f(...)`"
+
     def __init__(self, reference_fn, samples, hints, *, name, hint, rtol, atol):
+        self.reference_fn = reference_fn
         self.name = _check_name(name)
         self.rtol, self.atol = _tolerances(rtol, atol)
         self.fallback = _fallback_hint(hint)
@@ -1012,6 +1102,22 @@ class _FunctionExercise:
             if self._all_close(outputs):
                 raise ValueError(f"hints[{i}] is equivalent to the reference function")
             self.hints.append((outputs, text))
+
+    def expected_forms(self) -> list[str]:
+        """Return the ``return`` expressions of the reference function's source, if readable."""
+        import ast
+        import inspect
+        import textwrap
+
+        try:
+            tree = ast.parse(textwrap.dedent(inspect.getsource(self.reference_fn)))
+        except (OSError, TypeError, SyntaxError):  # a builtin, a lambda in an odd spot
+            return []
+        return [
+            ast.unparse(node.value)
+            for node in ast.walk(tree)
+            if isinstance(node, ast.Return) and node.value is not None
+        ]
 
     def _outputs(self, fn, what: str) -> list[np.ndarray]:
         """Evaluate an author's function; failures raise without showing its code."""
@@ -1093,6 +1199,13 @@ class _FunctionExercise:
             raise Reject(
                 f"{sentence(self.name)} returned None when called as {call}.",
                 "Is the function finished, and does it end with a `return` statement?",
+                answered=False,
+            )
+        if out is Ellipsis:
+            raise Reject(
+                f"You have not answered yet: {self.name} still returns the placeholder `...` "
+                f"(called as {call}).",
+                "Replace the `...` in the function with your code and run the cell again.",
                 answered=False,
             )
         arr = _output_array(out)
@@ -1269,6 +1382,12 @@ def _normal(text: str) -> str:
 class _ChoiceExercise:
     """Options of a multiple-choice question, the correct one(s) and per-option hints."""
 
+    @property
+    def asks_for(self) -> str:
+        if self.multiple:
+            return "a list of the letters (or texts) of all correct options"
+        return 'the letter of one option, e.g. `"a"`, or its text'
+
     def __init__(self, correct, options, hints, *, name, hint):
         self.name = _check_name(name)
         self.fallback = _fallback_hint(hint)
@@ -1306,6 +1425,9 @@ class _ChoiceExercise:
         return "; ".join(
             f"{lab}) {opt}" for lab, opt in zip(self.labels, self.options, strict=True)
         )
+
+    def expected_forms(self) -> list[str]:
+        return [self.options[i] for i in sorted(self.correct)]
 
     def _find(self, text: str) -> int | None:
         key = _normal(text)

@@ -943,3 +943,97 @@ def test_importing_checks_does_not_import_control_or_ipython():
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.split() == ["False", "False"]
+
+
+# ----------------------------------------------------------------------------- how a check shows
+
+
+class TestCheckDisplay:
+    def test_choice_check_lists_its_options_as_markdown_never_the_correct_one(self):
+        shown = {c: make_choice_check(c, OPTIONS)._repr_markdown_() for c in "abc"}
+        assert len(set(shown.values())) == 1  # the same whichever option is correct
+        md = shown["a"]
+        assert md.startswith("**Exercise check** for your choice: call it with your answer")
+        for label, option in zip("abc", OPTIONS, strict=False):
+            assert f"\n- **{label})** {option}" in md
+        assert "<AnswerCheck" not in md
+
+    def test_other_checks_show_one_line_saying_what_to_pass(self):
+        cases = {
+            make_expression_check(SECRET_EXPR, name="your phi"): "(a sympy expression).",
+            make_number_check(SECRET_NUMBER): "(a number).",
+            make_matrix_check(SECRET_MATRIX): "(a vector or matrix).",
+            make_function_check(secret_fn, SECRET_SAMPLES): "(a Python function: pass",
+        }
+        for check, says in cases.items():
+            md = check._repr_markdown_()
+            assert "\n" not in md and says in md, md
+            for form in checks.expected_forms(check):
+                assert form not in md, (form, md)
+
+
+class TestUnansweredFunction:
+    def test_function_returning_the_placeholder_is_not_answered_yet(self):
+        def mine(v):
+            return ...
+
+        result = make_function_check(secret_fn, SECRET_SAMPLES)(mine)
+        assert not result.passed and not result.answered
+        assert result.message.startswith("You have not answered yet")
+        assert "Not answered yet" in result._repr_html_() and "#0969da" in result._repr_html_()
+
+    def test_function_whose_body_is_only_the_placeholder_is_not_answered_yet(self):
+        def mine(v): ...
+
+        result = make_function_check(secret_fn, SECRET_SAMPLES)(mine)
+        assert not result.passed and not result.answered
+
+    def test_a_wrong_function_is_still_answered(self):
+        result = make_function_check(secret_fn, SECRET_SAMPLES)(lambda v: v)
+        assert not result.passed and result.answered
+
+
+class TestExpectedForms:
+    def test_expression_forms_are_the_printed_ones(self):
+        forms = checks.expected_forms(make_expression_check(-k * x1 - x2**3))
+        assert str(-k * x1 - x2**3) in forms and sp.latex(-k * x1 - x2**3) in forms
+        assert str(sp.factor(-k * x1 - x2**3)) in forms
+
+    def test_every_expression_form_is_accepted_by_the_check(self):
+        check = make_expression_check(SECRET_EXPR)
+        printed = [f for f in checks.expected_forms(check) if "\\" not in f]  # not LaTeX
+        assert len(printed) >= 2 and all(check(f).passed for f in printed)
+
+    def test_number_forms_are_two_to_four_significant_figures_as_prose_writes_them(self):
+        assert checks.expected_forms(make_number_check(764.3)) == ("760", "764", "764.3")
+        assert checks.expected_forms(make_number_check(-0.012345)) == (
+            "-0.012",
+            "-0.0123",
+            "-0.01235",
+        )
+
+    def test_matrix_forms(self):
+        forms = checks.expected_forms(make_matrix_check(SECRET_MATRIX))
+        assert "[[1.25, -3.5], [0.75, 2.125]]" in forms
+        symbolic = checks.expected_forms(make_matrix_check([[x1, 0], [0, k * x2]]))
+        assert "Matrix([[x1, 0], [0, k*x2]])" in symbolic
+
+    def test_function_forms_are_its_return_expressions(self):
+        assert checks.expected_forms(make_function_check(secret_fn, SECRET_SAMPLES)) == (
+            "v ** 3 - 2.5 * v",
+        )
+
+    def test_choice_forms_are_the_correct_options_only(self):
+        assert checks.expected_forms(make_choice_check("b", OPTIONS)) == (OPTIONS[1],)
+        both = checks.expected_forms(make_choice_check(["a", "c"], OPTIONS))
+        assert both == (OPTIONS[0], OPTIONS[2])
+
+    def test_a_check_without_a_known_answer_has_no_forms(self):
+        assert checks.expected_forms(AnswerCheck(lambda a: CheckResult(True, "ok"))) == ()
+        with pytest.raises(ValueError, match="check must be an AnswerCheck"):
+            checks.expected_forms(lambda a: a)
+
+    def test_forms_never_reach_a_student(self):
+        check = make_number_check(764.3)
+        shown = repr(check) + check._repr_markdown_() + everything_shown(check(1.0))
+        assert not any(f in shown for f in checks.expected_forms(check))
