@@ -65,10 +65,14 @@ class KernelNotebook:
         """Execute ``code`` in the kernel (not in the notebook) and return its outputs."""
         cell = nbformat.v4.new_code_cell(code)
         self._extra += 1
+        # nbclient stores the executed cell at its index: lend it a slot past the notebook's
+        self.nb.cells.append(cell)
         try:
-            self.client.execute_cell(cell, len(self.nb.cells) + self._extra)
+            self.client.execute_cell(cell, len(self.nb.cells) - 1)
         except Exception as exc:
             raise CellError(f"{self.path.name}: test code raised:\n{exc}") from None
+        finally:
+            self.nb.cells.pop()
         errors = [o for o in cell.outputs if o.get("name") == "stderr"]
         if errors:
             raise CellError(f"{self.path.name}: test code wrote to stderr:\n{errors[0]['text']}")
