@@ -285,10 +285,11 @@ def expected_forms(check: AnswerCheck) -> tuple[str, ...]:
 
     Tests use these strings to assert that a notebook does not give an answer away
     before the exercise asks for it; a notebook must never show them. Expressions:
-    ``str``, LaTeX, and the expanded and factored forms; numbers: the value
-    rounded to 2, 3 and 4 significant figures; matrices: the sympy matrix and its
-    LaTeX; functions: the reference function's ``return`` expressions (from its
-    source); choices: the text of each correct option.
+    ``str`` (also with ``^`` for ``**``), LaTeX, and the expanded and factored forms;
+    numbers: the value rounded to 2, 3 and 4 significant figures; matrices: the
+    matrix (and each symbolic entry of 5 or more characters); functions: the
+    reference function's ``return`` expressions (from its source); choices: the text
+    of each correct option.
 
     Parameters
     ----------
@@ -317,14 +318,14 @@ def expected_forms(check: AnswerCheck) -> tuple[str, ...]:
 
 
 def _printed_forms(expr) -> list[str]:
-    """``str`` and LaTeX of ``expr`` and of its expanded and factored forms."""
+    """``str``, ``str`` with ``^`` and LaTeX of ``expr`` and of its expanded and factored forms."""
     forms = []
     for variant in (lambda e: e, sympy.expand, sympy.factor):
         try:
             e = variant(expr)
         except Exception:  # factor refuses some expressions (e.g. with Piecewise)
             continue
-        forms += [str(e), sympy.latex(e)]
+        forms += [str(e), str(e).replace("**", "^"), sympy.latex(e)]
     return forms
 
 
@@ -864,8 +865,11 @@ class _MatrixExercise:
 
     def expected_forms(self) -> list[str]:
         matrix = sympy.Matrix(self.entries.tolist())
-        if self.symbolic:
-            return [str(matrix), sympy.latex(matrix), str(self.entries.tolist())]
+        if self.symbolic:  # the whole matrix, and each entry that is more than a symbol
+            entries = [e for e in self.entries.flat if len(str(e)) >= 5]
+            return [str(matrix), sympy.latex(matrix), str(self.entries.tolist())] + [
+                form for e in entries for form in _printed_forms(e)[:3]
+            ]
         values = self.values[0].real if np.all(self.values[0].imag == 0) else self.values[0]
         return [str(values.tolist()), np.array2string(values, separator=", ")]
 
