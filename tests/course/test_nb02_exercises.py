@@ -33,7 +33,7 @@ def test_placeholder_is_not_answered_and_does_not_fail(check):
 
 def test_closed_loop_factor_by_hand():
     # x0^2 + r u0^2 + (a x0 + b u0)^2 (+ r u1^2, u1 = 0): u0 = -a b x0 / (r + b^2)
-    a, b, r = 1.2, 1.0, 10.0
+    a, b, r = 1.2, 1.0, 20.0
     assert nb02.check_closed_loop_factor(a - b * a * b / (r + b**2)).passed
     wrong = nb02.check_closed_loop_factor(0.0)
     assert not wrong.passed and "dead-beat" in wrong.hint
@@ -46,7 +46,7 @@ def test_scalar_lqr_gain_matches_python_control_and_gives_the_lqr_hint():
     for a, b, q, r in [(1.2, 1.0, 1.0, 10.0), (0.5, 2.0, 3.0, 0.1), (2.0, 0.5, 1.0, 1.0)]:
         k_lqr, _ = lqr([[a]], [[b]], q, r)
         assert np.isclose(nb02._scalar_lqr_gain(a, b, q, r), k_lqr[0, 0], rtol=1e-10)
-    k = nb02._scalar_lqr_gain(1.2, 1.0, 1.0, 10.0)
+    k = nb02._scalar_lqr_gain(1.2, 1.0, 1.0, 20.0)
     assert "infinite-horizon LQR" in nb02.check_closed_loop_factor(1.2 - k).hint
 
 
@@ -90,7 +90,7 @@ def test_answers_are_never_shown():
         repr(nb02._horizon_check()),
     ]
     for text in texts:
-        assert "1.0909" not in text and "12/11" not in text
+        assert "1.1428" not in text and "8/7" not in text
     assert "11" not in str(nb02.check_min_horizon(3))
-    factor = 1.2 - 1.2 / 11
-    assert np.isclose(factor, 12 / 11)
+    factor = 1.2 - 1.2 / 21
+    assert np.isclose(factor, 8 / 7)

@@ -17,8 +17,11 @@ How forms are matched:
   case-blind;
 * trivial forms are skipped, since they occur everywhere: single characters (digits,
   one-letter symbols) and the numbers 0, 1 and 2 in any spelling (``1.0``, ``-2``);
-* for a choice question, a cell that lists *every* option (the question itself, or a
-  printed option list) is not a give-away of the correct one.
+* the options of a choice question are not searched: they are the course's vocabulary
+  (``exponentially stable`` is a definition used all through notebook 04), so finding one
+  says nothing; a give-away there is a sentence tying the exercise's system to its answer,
+  which a string search cannot tell apart (the notebook review has to catch those);
+* notebooks without a course folder (the toolkit notebook 08) have no exercise checks.
 """
 
 from __future__ import annotations
@@ -34,7 +37,11 @@ from kernel import ROOT, KernelNotebook
 
 from nlctrl_helpers.grading.checks import AnswerCheck, expected_forms
 
-NOTEBOOKS = sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))
+NOTEBOOKS = sorted(
+    p
+    for p in (ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb")
+    if "from nlctrl_helpers.course import nb" in p.read_text(encoding="utf-8")
+)
 IMPORT = re.compile(r"from\s+nlctrl_helpers\.course\s+import\s+(nb\w+)\s+as\s+nb\b")
 CHECK_CALL = re.compile(r"\bnb\.(check_\w+)\s*\(")
 NUMBER = re.compile(r"-?\d+(\.\d+)?([eE][-+]?\d+)?")
@@ -136,6 +143,8 @@ def give_aways(nb, folder, outputs=None) -> list[str]:
     found = []
     for name, check_index in sorted(first_check_cells(nb, folder).items()):
         check = resolve_check(folder, name)
+        if getattr(check._judge, "options", None):
+            continue  # a choice question: its options are vocabulary (module docstring)
         forms = [f for f in expected_forms(check) if not trivial(f)]
         for index in range(check_index):
             cell = nb.cells[index]

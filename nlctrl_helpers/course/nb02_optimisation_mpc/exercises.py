@@ -43,7 +43,7 @@ PRINTED_COST_OPTIONS = (
     "the applied input does not change",
 )
 
-_A, _B, _R = 1.2, 1.0, 10.0  # exercise 1
+_A, _B, _R = 1.2, 1.0, 20.0  # exercise 1
 
 #: Input weight of exercise 2.
 MIN_HORIZON_R = 1.0
