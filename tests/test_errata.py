@@ -146,7 +146,7 @@ def test_box_is_a_callout_with_three_labelled_parts_and_a_lecturer_note():
         for label in labels:
             assert f"**{label}:**" in md
         # the test name is only in the small muted lecturer's line, as a pytest node id
-        (note,) = [line for line in md.splitlines() if row.test_name in line]
+        (note,) = (line for line in md.splitlines() if row.test_name in line)
         assert note.startswith('<p class="nlctrl-lecturer-note"') and "lecturer's note" in note
         assert f"{row.test_id}" in note and (ROOT / row.test_id.split("::")[0]).is_file()
         assert "Checked by the unit test" not in md

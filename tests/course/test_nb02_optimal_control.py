@@ -198,7 +198,7 @@ def test_times_use_the_sampling_period():
         ({"u_bounds": (1.0, -1.0)}, "u_bounds are infeasible"),
         ({"x_bounds": ([0, 0], [1])}, "x_bounds high must be a number or 2 numbers"),
         ({"cost_alignment": "shifted"}, "cost_alignment must be one of"),
-        ({"params": {"a": 99.0}}, r"a must be in \[0, 30\]"),
+        ({"params": {"a": float("inf")}}, "a must be finite"),
     ],
 )
 def test_bad_problem_arguments(kwargs, match):

@@ -120,6 +120,7 @@ def test_a_parameter_beyond_its_slider_range_is_simulated():
     from nlctrl_helpers.course.nb03_adaptive import mrac
 
     system = mrac.first_order_mrac()
-    run = simulate(system, [1.0, 0.0, 0.0], (0.0, 1.0), params={"a_m": 8.0})
-    reference = simulate(system, [1.0, 0.0, 0.0], (0.0, 1.0), params={"a_m": 4.0})
+    x0 = [1.0, 1.0, 0.0]  # the model starts at 1 and decays at rate a_m
+    run = simulate(system, x0, (0.0, 1.0), params={"a_m": 8.0})
+    reference = simulate(system, x0, (0.0, 1.0), params={"a_m": 4.0})
     assert run.ok and reference.ok and not np.allclose(run.x, reference.x)

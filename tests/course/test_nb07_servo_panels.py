@@ -72,8 +72,10 @@ def test_initial_pose_scale():
     assert Pose.identity().distance(initial_pose(0.0)) == (0.0, 0.0)
     dc, ang = Pose.identity().distance(initial_pose(2.0))
     assert np.isclose(dc, 2 * np.sqrt(0.29)) and np.isclose(ang, 2 * np.sqrt(0.77))
-    with pytest.raises(ValueError, match=r"pose_error must be in \[0, 3\]"):
-        initial_pose(3.5)
+    far, _ = Pose.identity().distance(initial_pose(3.5))  # past the slider's 3: allowed
+    assert np.isclose(far, 3.5 * np.sqrt(0.29))
+    with pytest.raises(ValueError, match="pose_error must be finite"):
+        initial_pose(float("nan"))
 
 
 def test_gamma_panel_headless():

@@ -22,7 +22,7 @@ def test_panel_opens_in_the_state_its_text_starts_from(nbk):
 
 
 def test_exercise_unanswered_says_not_answered_yet(nbk):
-    (i,) = [i for i, src in nbk.cells() if "nb.check_" in src and "..." in src]
+    (i,) = (i for i, src in nbk.cells() if "nb.check_" in src and "..." in src)
     assert "not answered yet" in nbk.outputs_text(i).lower()
 
 

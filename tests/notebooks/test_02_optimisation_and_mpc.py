@@ -17,7 +17,7 @@ def prompt(nbk, panel: str) -> str:
 
 
 def markdown_with(nbk, phrase: str) -> str:
-    (text,) = [src for _, src in nbk.cells("markdown") if phrase in src]
+    (text,) = (src for _, src in nbk.cells("markdown") if phrase in src)
     return " ".join(text.split())
 
 

@@ -93,7 +93,7 @@ def test_panel_display_text_says_to_run_the_cell(tmp_path):
 
 
 def _error(nbk, index):
-    (out,) = [o for o in nbk.nb.cells[index].outputs if o["output_type"] == "error"]
+    (out,) = (o for o in nbk.nb.cells[index].outputs if o["output_type"] == "error")
     return out["ename"], out["evalue"]
 
 
@@ -121,7 +121,7 @@ def test_cell_run_before_its_set_up_says_run_the_cells_above(tmp_path):
         (out,) = nbk.nb.cells[6].outputs
         assert out["text"] == "1.5\n"
         # the traceback still names the error and points at the cell's line
-        (err,) = [o for o in nbk.nb.cells[1].outputs if o["output_type"] == "error"]
+        (err,) = (o for o in nbk.nb.cells[1].outputs if o["output_type"] == "error")
         assert any("print(x0)" in line for line in err["traceback"])
     finally:
         nbk.stop()
