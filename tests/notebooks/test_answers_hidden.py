@@ -21,6 +21,10 @@ How forms are matched:
   (``exponentially stable`` is a definition used all through notebook 04), so finding one
   says nothing; a give-away there is a sentence tying the exercise's system to its answer,
   which a string search cannot tell apart (the notebook review has to catch those);
+* in *outputs*, small whole numbers (below 100) are not searched: outputs print counts
+  (iterations, steps, sizes) that vary with the BLAS kernel and the release, so a
+  horizon of 11 would "appear" on one machine and not on another; they are still
+  searched in the Markdown and the code;
 * notebooks without a course folder (the toolkit notebook 08) have no exercise checks.
 """
 
@@ -114,6 +118,11 @@ def trivial(form: str) -> bool:
     return _is_number(squeezed) and float(squeezed) in (0.0, 1.0, 2.0, -1.0, -2.0)
 
 
+def _small_integer(form: str) -> bool:
+    squeezed = "".join(form.split())
+    return _is_number(squeezed) and float(squeezed).is_integer() and abs(float(squeezed)) < 100
+
+
 LATEX_NOISE = re.compile(r"\\left|\\right|\\[,;!]|[{}\s]")
 
 
@@ -155,6 +164,8 @@ def give_aways(nb, folder, outputs=None) -> list[str]:
                 if lists_every_option(check, text):
                     continue
                 for form in forms:
+                    if where == "output of" and _small_integer(form):
+                        continue  # counts in outputs vary by machine (module docstring)
                     if occurs(form, text):
                         found.append(
                             f"{name} (cell {check_index}): {form!r} in the {where} cell {index}"
@@ -179,6 +190,8 @@ def test_matching_rules_find_what_they_should():
     assert occurs(r"\left(1 - \gamma\right)^{2}", r"$V_{k+1} = (1-\gamma)^2 V_k$")
     assert trivial("1.0") and trivial("-2") and trivial("x") and trivial("7")
     assert not trivial("12") and not trivial("0.5") and not trivial("x1")
+    assert _small_integer("11") and _small_integer("-7.0") and not _small_integer("0.5")
+    assert not _small_integer("120")
 
 
 def test_every_exercise_check_is_found_and_has_forms(notebook):
