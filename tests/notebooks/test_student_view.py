@@ -4,6 +4,7 @@ Each test writes a small notebook, runs it with :class:`kernel.KernelNotebook` (
 in a real kernel, as JupyterLab does) and looks at the outputs the front end receives.
 """
 
+import re
 import subprocess
 import sys
 
@@ -122,7 +123,8 @@ def test_cell_run_before_its_set_up_says_run_the_cells_above(tmp_path):
         assert out["text"] == "1.5\n"
         # the traceback still names the error and points at the cell's line
         (err,) = (o for o in nbk.nb.cells[1].outputs if o["output_type"] == "error")
-        assert any("print(x0)" in line for line in err["traceback"])
+        plain = [re.sub(r"\x1b\[[0-9;]*m", "", line) for line in err["traceback"]]
+        assert any("print(x0)" in line for line in plain)  # (colours split tokens on 8.x)
     finally:
         nbk.stop()
 

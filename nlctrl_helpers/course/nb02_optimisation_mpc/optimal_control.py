@@ -33,6 +33,7 @@ Examples
 from __future__ import annotations
 
 import time as _time
+import warnings
 import weakref
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -699,15 +700,21 @@ class FiniteHorizonProblem:
         scipy_status, nit, multipliers = None, 0, np.zeros(0)
         try:
             with single_blas_thread():  # tiny subproblems: BLAS threads only cost time
-                res = minimize(
-                    cost,
-                    z0,
-                    jac=grad,
-                    method="SLSQP",
-                    bounds=bounds,
-                    constraints=constraints,
-                    options={"maxiter": max_iter, "ftol": tol},
-                )
+                with warnings.catch_warnings():
+                    # scipy < 1.12 warns when an SLSQP step leaves the bounds and is
+                    # clipped back; the result (and its check below) is the same
+                    warnings.filterwarnings(
+                        "ignore", "Values in x were outside bounds", RuntimeWarning
+                    )
+                    res = minimize(
+                        cost,
+                        z0,
+                        jac=grad,
+                        method="SLSQP",
+                        bounds=bounds,
+                        constraints=constraints,
+                        options={"maxiter": max_iter, "ftol": tol},
+                    )
             z = np.clip(res.x, np.tile(lo, T), np.tile(hi, T))
             scipy_status, nit = int(res.status), int(res.nit)
             multipliers = np.asarray(getattr(res, "multipliers", np.zeros(0)), dtype=float)
