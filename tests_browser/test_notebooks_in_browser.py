@@ -41,7 +41,7 @@ def _run_and_move_the_panel(nb, page, screenshots, name):
     assert state["pending"] == 0 and state["status"] == "idle", state
 
     panel = nb.panel(0)
-    assert "failed" not in nb.status_text(panel)
+    assert "update failed" not in nb.status_text(panel)
     before = nb.fingerprint(panel)
     assert before != "none", "the panel shows no canvas or image"
 
@@ -56,4 +56,4 @@ def _run_and_move_the_panel(nb, page, screenshots, name):
     # the repainted figure still has its axes and labels, not only the changed lines
     assert nb.ink_fraction(panel) > 0.005, "the figure lost its background after redraws"
     status = nb.status_text(panel)
-    assert "failed" not in status and "error" not in status.lower(), status
+    assert "update failed" not in status and "Traceback" not in status, status

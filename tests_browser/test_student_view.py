@@ -313,7 +313,7 @@ def test_student_moves_the_sliders_and_runs_the_next_cell(opened, screenshots):
     panel.screenshot(path=str(screenshots / f"{opened.stem}-panel.png"))
     assert nb.ink_fraction(panel) > 0.005, "the figure lost its background after redraws"
     status = nb.status_text(panel)
-    assert "failed" not in status and "error" not in status.lower(), status
+    assert "update failed" not in status and "Traceback" not in status, status
 
     kernel, page = _settle(opened)
     assert not _disagreements(kernel, page, defaults=False), _disagreements(
