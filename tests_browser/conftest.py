@@ -5,7 +5,7 @@ import pytest
 
 sys.path.insert(0, str(pathlib.Path(__file__).parent))
 
-from labdriver import LabServer, launch_browser  # noqa: E402
+from labdriver import LabServer, chromium  # noqa: E402
 
 BUILD = pathlib.Path(__file__).resolve().parents[1] / "build" / "browser"
 
@@ -18,12 +18,8 @@ def lab():
 
 @pytest.fixture(scope="session")
 def browser():
-    from playwright.sync_api import sync_playwright
-
-    with sync_playwright() as p:
-        b = launch_browser(p)
+    with chromium() as b:
         yield b
-        b.close()
 
 
 @pytest.fixture(scope="session")

@@ -11,6 +11,7 @@ renders lazily), and moves the sliders of a panel.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import pathlib
@@ -144,6 +145,19 @@ class LabServer:
 
 def launch_browser(playwright):
     return playwright.chromium.launch(executable_path=CHROMIUM, headless=True, args=CHROMIUM_ARGS)
+
+
+@contextlib.contextmanager
+def chromium():
+    """The system's headless Chromium under Playwright, closed on exit (one per test session)."""
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as p:
+        b = launch_browser(p)
+        try:
+            yield b
+        finally:
+            b.close()
 
 
 # JavaScript run in the page ------------------------------------------------------------

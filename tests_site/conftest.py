@@ -12,7 +12,7 @@ import pytest
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests_browser"))
 
-from labdriver import free_port, launch_browser  # noqa: E402
+from labdriver import chromium, free_port  # noqa: E402
 
 SITE = ROOT / "build" / "html"
 SHOTS = ROOT / "build" / "browser" / "site"
@@ -46,12 +46,8 @@ def build_report():
 
 @pytest.fixture(scope="session")
 def browser():
-    from playwright.sync_api import sync_playwright
-
-    with sync_playwright() as p:
-        b = launch_browser(p)
+    with chromium() as b:
         yield b
-        b.close()
 
 
 @pytest.fixture()
