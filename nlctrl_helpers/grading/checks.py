@@ -169,61 +169,6 @@ class CheckResult:
         )
 
 
-def _correct(name: str) -> CheckResult:
-    return CheckResult(True, f"{sentence(name)} is correct.")
-
-
-def _not_right(name: str, hint: str | None, detail: str = "") -> CheckResult:
-    return CheckResult(False, f"{sentence(name)} is not right yet{detail}.", hint)
-
-
-def _not_answered(answer, name: str) -> CheckResult:
-    placeholder = "..." if answer is Ellipsis else "None"
-    return CheckResult(
-        False,
-        f"You have not answered yet: replace the `{placeholder}` with {name} "
-        "and run the cell again.",
-        answered=False,
-    )
-
-
-def _judged(judge: Callable, answer, name: str) -> CheckResult:
-    """Return ``judge(answer)``, with every way it can fail turned into a :class:`CheckResult`."""
-    try:
-        return judge(answer)
-    except Reject as reject:
-        return CheckResult(False, reject.message, reject.hint, answered=reject.answered)
-    except Exception as exc:  # safety net: never show a traceback, it could hold the answer
-        return CheckResult(
-            False,
-            f"{sentence(name)} could not be checked ({type(exc).__name__}).",
-            "Make sure your answer has the form the exercise asks for, then check again.",
-        )
-
-
-def _run_check(judge: Callable, answer, name: str, timeout: float | None) -> CheckResult:
-    """Judge ``answer`` (time-bounded by :func:`call_bounded` unless ``timeout`` is None)."""
-    if is_placeholder(answer):
-        return _not_answered(answer, name)
-    if timeout is None:
-        return _judged(judge, answer, name)
-    try:
-        return call_bounded(_judged, (judge, answer, name), timeout)
-    except TimeoutError:
-        return CheckResult(
-            False,
-            f"Checking {name} took longer than {timeout:g} s, so it could not be decided.",
-            "Simplify your answer (e.g. with sympy.simplify) and check again.",
-        )
-    except RuntimeError as exc:  # the check itself broke; the text may hold the answer
-        kind = str(exc).removeprefix("the computation failed: ").split(":")[0]
-        return CheckResult(
-            False,
-            f"{sentence(name)} could not be checked ({kind}).",
-            "Make sure your answer has the form the exercise asks for, then check again.",
-        )
-
-
 class AnswerCheck:
     """A ready-made check for one exercise: call it with the student's answer.
 
@@ -408,19 +353,134 @@ def _check_listed(free, given, symbols) -> None:
         )
 
 
+# --------------------------------------------------------------------------- exercises
+
+
+class _Exercise:
+    """One exercise: its expected answer, validated once and kept out of every message.
+
+    The kinds of answer (expression, number, matrix, function, choice) differ
+    only in how an answer is read and compared; this base does the rest the same way
+    for all of them: the answer's name and fallback hint, the tolerances and time
+    bound, the typical wrong answers of ``hints``, the "not answered yet" result for
+    a placeholder, the time bound, the wrapping :class:`AnswerCheck`, and the safety
+    net that turns any failure of a check into a :class:`CheckResult` (never a
+    traceback, which could show the answer).
+
+    A subclass sets ``asks_for`` (shown with the check) and implements
+    ``_judge(answer) -> CheckResult`` (raising :class:`Reject` for an answer of the
+    wrong form), ``_same(value, expected) -> bool`` (the comparison ``hints`` are
+    matched with) and ``expected_forms()`` (tests only).
+    """
+
+    asks_for = "your answer"
+    timeout: float | None = None  # seconds; None: judged inline (a fast kind of answer)
+
+    def __init__(self, *, name, hint, rtol=None, atol=None, timeout=None):
+        self.name = _check_name(name)
+        if rtol is not None:
+            self.rtol, self.atol = _tolerances(rtol, atol)
+        if timeout is not None:
+            self.timeout = positive(timeout, "timeout")
+        self.fallback = _fallback_hint(hint)
+        self.hints: list = []
+
+    # ---- what a kind of answer provides
+    def _judge(self, answer) -> CheckResult:
+        raise NotImplementedError
+
+    def _same(self, value, expected) -> bool:
+        raise NotImplementedError
+
+    def expected_forms(self) -> list[str]:
+        raise NotImplementedError
+
+    # ---- shared
+    @property
+    def description(self) -> str:
+        """Shown in the check's ``repr`` (the options of a choice); never the answer."""
+        return ""
+
+    def as_check(self) -> AnswerCheck:
+        """Return the :class:`AnswerCheck` a notebook calls (it shows no answer)."""
+        return AnswerCheck(self, name=self.name, description=self.description)
+
+    def _wrong_answers(self, hints, convert, expected, *, what="the expected answer") -> list:
+        """Return ``[(value, text)]`` of ``hints``, each wrong answer read by ``convert``.
+
+        ``convert(wrong, "hints[i]")`` turns a wrong answer into what ``_same``
+        compares; a "wrong" answer equal to ``expected`` is a bug in the exercise.
+        """
+        pairs = []
+        for i, (wrong, text) in enumerate(_hint_pairs(hints)):
+            value = convert(wrong, f"hints[{i}]")
+            if self._same(value, expected):
+                raise ValueError(f"hints[{i}] is equivalent to {what}")
+            pairs.append((value, text))
+        return pairs
+
+    def _typical_hint(self, value) -> str | None:
+        """Return the hint of the first typical wrong answer ``value`` matches, or None."""
+        return next((text for wrong, text in self.hints if self._same(value, wrong)), None)
+
+    def _correct(self) -> CheckResult:
+        return CheckResult(True, f"{sentence(self.name)} is correct.")
+
+    def _not_right(self, hint: str | None, detail: str = "") -> CheckResult:
+        return CheckResult(False, f"{sentence(self.name)} is not right yet{detail}.", hint)
+
+    def __call__(self, answer) -> CheckResult:
+        """Judge ``answer`` (time-bounded by :func:`call_bounded` if ``timeout`` is set)."""
+        if is_placeholder(answer):
+            placeholder = "..." if answer is Ellipsis else "None"
+            return CheckResult(
+                False,
+                f"You have not answered yet: replace the `{placeholder}` with {self.name} "
+                "and run the cell again.",
+                answered=False,
+            )
+        if self.timeout is None:
+            return self._judged(answer)
+        try:
+            return call_bounded(self._judged, (answer,), self.timeout)
+        except TimeoutError:
+            return CheckResult(
+                False,
+                f"Checking {self.name} took longer than {self.timeout:g} s, "
+                "so it could not be decided.",
+                "Simplify your answer (e.g. with sympy.simplify) and check again.",
+            )
+        except RuntimeError as exc:  # the check itself broke; the text may hold the answer
+            kind = str(exc).removeprefix("the computation failed: ").split(":")[0]
+            return self._unchecked(kind)
+
+    def _judged(self, answer) -> CheckResult:
+        """Return ``self._judge(answer)``, every way it can fail turned into a result."""
+        try:
+            return self._judge(answer)
+        except Reject as reject:
+            return CheckResult(False, reject.message, reject.hint, answered=reject.answered)
+        except Exception as exc:  # safety net: never show a traceback, it could hold the answer
+            return self._unchecked(type(exc).__name__)
+
+    def _unchecked(self, kind: str) -> CheckResult:
+        return CheckResult(
+            False,
+            f"{sentence(self.name)} could not be checked ({kind}).",
+            "Make sure your answer has the form the exercise asks for, then check again.",
+        )
+
+
 # --------------------------------------------------------------------------- expressions
 
 
-class _ExpressionExercise:
+class _ExpressionExercise(_Exercise):
     """Expected expression, its values at the test points, and its hints."""
 
     asks_for = "a sympy expression"
 
     def __init__(self, expected, symbols, hints, *, name, hint, rtol, atol, timeout):
-        self.name = _check_name(name)
-        self.rtol, self.atol = _tolerances(rtol, atol)
-        self.timeout = positive(timeout, "timeout")
-        self.fallback = _fallback_hint(hint)
+        super().__init__(name=name, hint=hint, rtol=rtol, atol=atol, timeout=timeout)
         given = _symbol_tuple(symbols)
         self.namespace = {s.name: s for s in given}
         self.expected = _author_expression(expected, self.namespace, "expected")
@@ -429,25 +489,21 @@ class _ExpressionExercise:
             self.namespace.setdefault(s.name, s)
         self.allowed = frozenset(given) if symbols is not None else self.expected.free_symbols
         self.values = expression_values(self.expected)
-        self.hints = []
-        for i, (wrong, text) in enumerate(_hint_pairs(hints)):
-            values = expression_values(_author_expression(wrong, self.namespace, f"hints[{i}]"))
-            if self._agrees(values, self.values):
-                raise ValueError(f"hints[{i}] is equivalent to the expected answer")
-            self.hints.append((values, text))
+        self.hints = self._wrong_answers(
+            hints,
+            lambda wrong, what: expression_values(_author_expression(wrong, self.namespace, what)),
+            self.values,
+        )
         terms = list(dict.fromkeys(_terms(self.expected) + _terms(sympy.expand(self.expected))))
         self.terms = [(expression_values(t), not t.free_symbols) for t in terms[:12]]
         if len(terms) < 2:
             self.terms = []
 
-    def _agrees(self, values, expected_values) -> bool:
+    def _same(self, values, expected_values) -> bool:
         return agrees(values, expected_values, self.rtol, self.atol, MIN_POINTS)
 
     def expected_forms(self) -> list[str]:
         return _printed_forms(self.expected)
-
-    def __call__(self, answer) -> CheckResult:
-        return _run_check(self._judge, answer, self.name, self.timeout)
 
     def _judge(self, answer) -> CheckResult:
         expr = as_expression(answer, self.namespace, self.name)
@@ -456,7 +512,7 @@ class _ExpressionExercise:
         if same is None:
             same = symbolic_zero(expr - self.expected)
         if same:
-            return _correct(self.name)
+            return self._correct()
         if same is None:
             raise Reject(
                 f"{sentence(self.name)} could not be checked: it cannot be evaluated at the "
@@ -464,7 +520,7 @@ class _ExpressionExercise:
                 self._symbol_hint(expr)
                 or "Simplify it and use only the exercise's symbols and standard functions.",
             )
-        return _not_right(self.name, self._hint(expr, values))
+        return self._not_right(self._hint(expr, values))
 
     def _symbol_hint(self, expr) -> str | None:
         extra = expr.free_symbols - self.allowed
@@ -477,19 +533,20 @@ class _ExpressionExercise:
         return None
 
     def _hint(self, expr, values) -> str | None:
-        for hint_values, text in self.hints:
-            if self._agrees(values, hint_values):
-                return text
-        hint = self._symbol_hint(expr) or pattern_hint(values, self.values, self.rtol, self.atol)
+        hint = (
+            self._typical_hint(values)
+            or self._symbol_hint(expr)
+            or pattern_hint(values, self.values, self.rtol, self.atol)
+        )
         if hint:
             return hint
         e = self.values
         for t, constant in self.terms:
-            if self._agrees(values, e - t):
+            if self._same(values, e - t):
                 return "A term is missing from your answer."
-            if self._agrees(values, e - 2 * t):
+            if self._same(values, e - 2 * t):
                 return "One term of your answer has the wrong sign."
-            if not constant and (self._agrees(values, e + t) or self._agrees(values, e - t / 2)):
+            if not constant and (self._same(values, e + t) or self._same(values, e - t / 2)):
                 return "One term of your answer has a wrong factor (for example 2 or 1/2)."
         hint = pattern_hint(values, self.values, self.rtol, self.atol, offsets=True)
         if hint:
@@ -540,10 +597,9 @@ def make_expression_check(
     >>> check_vdot(2 * x1**2 - 2 * x2**4).hint
     'Check the sign of the x1 term.'
     """
-    exercise = _ExpressionExercise(
+    return _ExpressionExercise(
         expected, symbols, hints, name=name, hint=hint, rtol=rtol, atol=atol, timeout=timeout
-    )
-    return AnswerCheck(exercise, name=exercise.name)
+    ).as_check()
 
 
 def check_expression(
@@ -630,24 +686,17 @@ def _author_number(value, what: str) -> complex:
     return z
 
 
-class _NumberExercise:
+class _NumberExercise(_Exercise):
     """Expected number and typical wrong numbers."""
 
     asks_for = "a number"
 
     def __init__(self, expected, hints, *, name, hint, rtol, atol):
-        self.name = _check_name(name)
-        self.rtol, self.atol = _tolerances(rtol, atol)
-        self.fallback = _fallback_hint(hint)
+        super().__init__(name=name, hint=hint, rtol=rtol, atol=atol)
         self.expected = _author_number(expected, "expected")
-        self.hints = []
-        for i, (wrong, text) in enumerate(_hint_pairs(hints)):
-            value = _author_number(wrong, f"hints[{i}]")
-            if self._close(value, self.expected):
-                raise ValueError(f"hints[{i}] is equivalent to the expected answer")
-            self.hints.append((value, text))
+        self.hints = self._wrong_answers(hints, _author_number, self.expected)
 
-    def _close(self, a: complex, e: complex) -> bool:
+    def _same(self, a: complex, e: complex) -> bool:
         return abs(a - e) <= self.atol + self.rtol * max(abs(a), abs(e))
 
     def expected_forms(self) -> list[str]:
@@ -659,20 +708,17 @@ class _NumberExercise:
             for digits in (2, 3, 4)
         ]
 
-    def __call__(self, answer) -> CheckResult:
-        return _run_check(self._judge, answer, self.name, None)
-
     def _judge(self, answer) -> CheckResult:
         a = as_number(answer, self.name)
-        if self._close(a, self.expected):
-            return _correct(self.name)
-        for value, text in self.hints:
-            if self._close(a, value):
-                return _not_right(self.name, text)
+        if self._same(a, self.expected):
+            return self._correct()
+        typical = self._typical_hint(a)
+        if typical:
+            return self._not_right(typical)
         hint = self._direction_hint(a)
         if self.fallback:
             hint = f"{hint} {self.fallback}"
-        return _not_right(self.name, hint)
+        return self._not_right(hint)
 
     def _is_real(self, z: complex) -> bool:
         return abs(z.imag) <= self.atol + self.rtol * abs(z)
@@ -689,7 +735,7 @@ class _NumberExercise:
             if a.real * e.real < 0:
                 return "Check the sign of your answer."
             text = "Your answer is too large." if a.real > e.real else "Your answer is too small."
-        elif self._close(abs(a), abs(e)):
+        elif self._same(abs(a), abs(e)):
             return "Its magnitude is right, but its angle (phase) is not."
         else:
             size = "large" if abs(a) > abs(e) else "small"
@@ -725,8 +771,7 @@ def make_number_check(
     >>> check_gain(3.0).hint
     'Your answer is too large.'
     """
-    exercise = _NumberExercise(expected, hints, name=name, hint=hint, rtol=rtol, atol=atol)
-    return AnswerCheck(exercise, name=exercise.name)
+    return _NumberExercise(expected, hints, name=name, hint=hint, rtol=rtol, atol=atol).as_check()
 
 
 def check_number(
@@ -819,16 +864,13 @@ def _shape_hint(got: tuple, want: tuple) -> str:
     return "Check the number of rows and columns."
 
 
-class _MatrixExercise:
+class _MatrixExercise(_Exercise):
     """Expected vector or matrix (numeric or symbolic), its values and hints."""
 
     asks_for = "a vector or matrix"
 
     def __init__(self, expected, symbols, hints, *, name, hint, rtol, atol, timeout):
-        self.name = _check_name(name)
-        self.rtol, self.atol = _tolerances(rtol, atol)
-        self.timeout = positive(timeout, "timeout")
-        self.fallback = _fallback_hint(hint)
+        super().__init__(name=name, hint=hint, rtol=rtol, atol=atol, timeout=timeout)
         given = _symbol_tuple(symbols)
         self.namespace = {s.name: s for s in given}
         self.entries = _author_entries(expected, self.namespace, "expected")
@@ -843,24 +885,22 @@ class _MatrixExercise:
         self.values = self._values(self.entries)
         if not np.all(np.isfinite(self.values)) and not self.symbolic:
             raise ValueError("expected must contain finite numbers only")
-        self.hints = []
-        for i, (wrong, text) in enumerate(_hint_pairs(hints)):
-            entries = _author_entries(wrong, self.namespace, f"hints[{i}]")
-            if entries.shape != self.shape:
-                raise ValueError(f"hints[{i}] must have the same shape as expected")
-            values = self._values(entries)
-            if self._agrees(values, self.values):
-                raise ValueError(f"hints[{i}] is equivalent to the expected answer")
-            self.hints.append((values, text))
+        self.hints = self._wrong_answers(hints, self._wrong_values, self.values)
         self.square = len(self.shape) == 2 and self.shape[0] == self.shape[1]
-        self.symmetric = self.square and self._agrees(self.values, _transpose(self.values))
+        self.symmetric = self.square and self._same(self.values, _transpose(self.values))
+
+    def _wrong_values(self, wrong, what: str) -> np.ndarray:
+        entries = _author_entries(wrong, self.namespace, what)
+        if entries.shape != self.shape:
+            raise ValueError(f"{what} must have the same shape as expected")
+        return self._values(entries)
 
     def _values(self, entries: np.ndarray) -> np.ndarray:
         if any(e.free_symbols for e in entries.flat):
             return grid_values(entries)
         return grid_values(entries)[:1]  # constant: one point is enough
 
-    def _agrees(self, values, expected_values) -> bool:
+    def _same(self, values, expected_values) -> bool:
         return agrees(values, expected_values, self.rtol, self.atol, self.min_points)
 
     def expected_forms(self) -> list[str]:
@@ -872,9 +912,6 @@ class _MatrixExercise:
             ]
         values = self.values[0].real if np.all(self.values[0].imag == 0) else self.values[0]
         return [str(values.tolist()), np.array2string(values, separator=", ")]
-
-    def __call__(self, answer) -> CheckResult:
-        return _run_check(self._judge, answer, self.name, self.timeout)
 
     def _judge(self, answer) -> CheckResult:
         raw = as_entries(answer, self.name)
@@ -908,24 +945,24 @@ class _MatrixExercise:
             if codes[index] == UNDECIDED and symbolic_zero(entries[index] - self.entries[index]):
                 codes[index] = AGREE
         if np.all(codes == AGREE):
-            return _correct(self.name)
+            return self._correct()
         wrong = [_index_text(i) for i in np.ndindex(self.shape) if codes[i] != AGREE]
         shown = ", ".join(wrong[:6]) + (", ..." if len(wrong) > 6 else "")
         verb = "is" if len(wrong) == 1 else "are"
         detail = f": {len(wrong)} of {codes.size} entries {verb} wrong ({shown}, counting from 0)"
-        return _not_right(self.name, self._hint(values, free), detail)
+        return self._not_right(self._hint(values, free), detail)
 
     def _hint(self, values, free) -> str | None:
-        for hint_values, text in self.hints:
-            if self._agrees(values, hint_values):
-                return text
+        typical = self._typical_hint(values)
+        if typical:
+            return typical
         extra = free - self.allowed
         if extra:
             return f"Your answer contains {_names(extra)}, which should not appear in it."
         if self.square and not self.symmetric:
-            if self._agrees(values, _transpose(self.values)):
+            if self._same(values, _transpose(self.values)):
                 return "Rows and columns are swapped: you may have transposed the matrix."
-        if self.symmetric and not self._agrees(values, _transpose(values)):
+        if self.symmetric and not self._same(values, _transpose(values)):
             return "The right matrix is symmetric (equal to its transpose), but yours is not."
         return pattern_hint(values, self.values, self.rtol, self.atol) or self.fallback
 
@@ -962,10 +999,9 @@ def make_matrix_check(
     >>> check_A([[0, -2], [1, -3]]).hint
     'Rows and columns are swapped: you may have transposed the matrix.'
     """
-    exercise = _MatrixExercise(
+    return _MatrixExercise(
         expected, symbols, hints, name=name, hint=hint, rtol=rtol, atol=atol, timeout=timeout
-    )
-    return AnswerCheck(exercise, name=exercise.name)
+    ).as_check()
 
 
 def check_matrix(
@@ -1084,28 +1120,26 @@ def _output_array(value) -> np.ndarray | None:
         return None
 
 
-class _FunctionExercise:
+class _FunctionExercise(_Exercise):
     """Reference outputs at the sample inputs, and typical wrong functions."""
 
     asks_for = "a Python function: pass the function itself, e.g. `check(f)`, not `f(...)`"
 
     def __init__(self, reference_fn, samples, hints, *, name, hint, rtol, atol):
+        super().__init__(name=name, hint=hint, rtol=rtol, atol=atol)
         self.reference_fn = reference_fn
-        self.name = _check_name(name)
-        self.rtol, self.atol = _tolerances(rtol, atol)
-        self.fallback = _fallback_hint(hint)
         if not callable(reference_fn):
             raise ValueError(f"reference_fn must be callable, got {kind_of(reference_fn)}")
         self.samples = _samples(samples)
         self.expected = self._outputs(reference_fn, "reference_fn")
-        self.hints = []
-        for i, (wrong_fn, text) in enumerate(_hint_pairs(hints)):
-            if not callable(wrong_fn):
-                raise ValueError(f"hints[{i}] must pair a function with its hint text")
-            outputs = self._outputs(wrong_fn, f"hints[{i}]")
-            if self._all_close(outputs):
-                raise ValueError(f"hints[{i}] is equivalent to the reference function")
-            self.hints.append((outputs, text))
+        self.hints = self._wrong_answers(
+            hints, self._wrong_outputs, self.expected, what="the reference function"
+        )
+
+    def _wrong_outputs(self, wrong_fn, what: str) -> list[np.ndarray]:
+        if not callable(wrong_fn):
+            raise ValueError(f"{what} must pair a function with its hint text")
+        return self._outputs(wrong_fn, what)
 
     def expected_forms(self) -> list[str]:
         """Return the ``return`` expressions of the reference function's source, if readable."""
@@ -1142,11 +1176,8 @@ class _FunctionExercise:
     def _close(self, a: np.ndarray, e: np.ndarray) -> bool:
         return a.shape == e.shape and agrees(a[None], e[None], self.rtol, self.atol)
 
-    def _all_close(self, outputs) -> bool:
-        return all(self._close(a, e) for a, e in zip(outputs, self.expected, strict=True))
-
-    def __call__(self, answer) -> CheckResult:
-        return _run_check(self._judge, answer, self.name, None)
+    def _same(self, outputs, expected) -> bool:
+        return all(self._close(a, e) for a, e in zip(outputs, expected, strict=True))
 
     def _judge(self, fn) -> CheckResult:
         if not callable(fn) or isinstance(fn, sympy.Basic):
@@ -1168,7 +1199,7 @@ class _FunctionExercise:
             if not self._close(a, e)
         ]
         if not wrong:
-            return _correct(self.name)
+            return self._correct()
         first = wrong[0]
         detail = (
             f" for {len(wrong)} of {len(self.samples)} test inputs; for example "
@@ -1178,7 +1209,7 @@ class _FunctionExercise:
         if warned:
             note = f"(Your function also warned: {warned[0]}.)"
             hint = f"{hint} {note}" if hint else note
-        return _not_right(self.name, hint, detail)
+        return self._not_right(hint, detail)
 
     def _call(self, fn, args):
         with warnings.catch_warnings(record=True) as caught:
@@ -1241,9 +1272,9 @@ class _FunctionExercise:
         return arr
 
     def _hint(self, outputs) -> str | None:
-        for hint_outputs, text in self.hints:
-            if all(self._close(a, e) for a, e in zip(outputs, hint_outputs, strict=True)):
-                return text
+        typical = self._typical_hint(outputs)
+        if typical:
+            return typical
         a = np.concatenate([o.ravel() for o in outputs])[None]
         e = np.concatenate([o.ravel() for o in self.expected])[None]
         scalar = all(o.shape == () for o in self.expected)
@@ -1306,10 +1337,9 @@ def make_function_check(
     >>> check_pendulum(lambda x: np.array([x[1], np.sin(x[0])])).passed
     False
     """
-    exercise = _FunctionExercise(
+    return _FunctionExercise(
         reference_fn, samples, hints, name=name, hint=hint, rtol=rtol, atol=atol
-    )
-    return AnswerCheck(exercise, name=exercise.name)
+    ).as_check()
 
 
 def check_function(
@@ -1383,8 +1413,12 @@ def _normal(text: str) -> str:
     return " ".join(text.split()).casefold()
 
 
-class _ChoiceExercise:
-    """Options of a multiple-choice question, the correct one(s) and per-option hints."""
+class _ChoiceExercise(_Exercise):
+    """Options of a multiple-choice question, the correct one(s) and per-option hints.
+
+    Its ``hints`` map an option's index to its hint (a chosen option is matched
+    exactly, so the base's typical wrong answers are not used).
+    """
 
     @property
     def asks_for(self) -> str:
@@ -1393,8 +1427,7 @@ class _ChoiceExercise:
         return 'the letter of one option, e.g. `"a"`, or its text'
 
     def __init__(self, correct, options, hints, *, name, hint):
-        self.name = _check_name(name)
-        self.fallback = _fallback_hint(hint)
+        super().__init__(name=name, hint=hint)
         if isinstance(options, str) or not isinstance(options, Iterable):
             raise ValueError("options must be a sequence of strings")
         self.options = list(options)
@@ -1425,6 +1458,10 @@ class _ChoiceExercise:
             self.hints[index] = text
 
     @property
+    def description(self) -> str:
+        return f"options: {self.listing}"
+
+    @property
     def listing(self) -> str:
         return "; ".join(
             f"{lab}) {opt}" for lab, opt in zip(self.labels, self.options, strict=True)
@@ -1440,9 +1477,6 @@ class _ChoiceExercise:
                 return i
         key = key.strip("()").rstrip(".)")
         return self.labels.index(key) if key in self.labels else None
-
-    def __call__(self, answer) -> CheckResult:
-        return _run_check(self._judge, answer, self.name, None)
 
     def _picked(self, answer) -> set[int]:
         many = isinstance(answer, list | tuple | set | frozenset)
@@ -1463,17 +1497,17 @@ class _ChoiceExercise:
     def _judge(self, answer) -> CheckResult:
         picked = self._picked(answer)
         if picked == self.correct:
-            return _correct(self.name)
+            return self._correct()
         wrong = sorted(picked - self.correct)
         hint = next((self.hints[i] for i in wrong if i in self.hints), self.fallback)
         if not self.multiple:
-            return _not_right(self.name, hint)
+            return self._not_right(hint)
         parts = []
         if wrong:
             parts.append(f"{len(wrong)} of your choices {'is' if len(wrong) == 1 else 'are'} wrong")
         if self.correct - picked:
             parts.append("you have not chosen all correct options")
-        return _not_right(self.name, hint, ": " + " and ".join(parts))
+        return self._not_right(hint, ": " + " and ".join(parts))
 
 
 def make_choice_check(
@@ -1508,8 +1542,7 @@ def make_choice_check(
     >>> check_q1("Exponentially stable").hint
     'Is there an exponential bound on |x(t)|?'
     """  # noqa: E501
-    exercise = _ChoiceExercise(correct, options, hints, name=name, hint=hint)
-    return AnswerCheck(exercise, name=exercise.name, description=f"options: {exercise.listing}")
+    return _ChoiceExercise(correct, options, hints, name=name, hint=hint).as_check()
 
 
 def check_choice(
