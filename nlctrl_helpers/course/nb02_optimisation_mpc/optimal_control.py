@@ -428,10 +428,22 @@ class FiniteHorizonProblem:
         >>> prob.rollout([1.0], [[0.0, -1.0]]).tolist()
         [[1.0, 2.0, 3.0]]
         """
+        return self._evaluate(x0, U, lambda X, U: X)
+
+    def _evaluate(self, x0, U, measure, *, jac: bool = False, blown_up=None):
+        """Check ``x0`` and ``U``, roll the model out and return ``measure(X, U[, As, Bs])``.
+
+        A rollout that fails or leaves the finite numbers returns ``blown_up`` if it
+        is given (``inf`` for a cost or a violation) and raises ``ValueError`` if not.
+        """
+        x0, U = self._check_x0(x0), self._check_u(U)
         try:
-            return self._roll(self._check_x0(x0), self._check_u(U), jac=False)[0]
+            X, As, Bs = self._roll(x0, U, jac=jac)
         except _NonFinite as exc:
-            raise ValueError(str(exc)) from None
+            if blown_up is None:
+                raise ValueError(str(exc)) from None
+            return blown_up
+        return measure(X, U, As, Bs) if jac else measure(X, U)
 
     def guess_from_feedback(self, x0, law) -> np.ndarray:
         """Return the inputs a feedback law would apply on the model, clipped to the bounds.
@@ -496,12 +508,7 @@ class FiniteHorizonProblem:
         >>> prob.cost([1.0], [[-0.5]])  # 1 + 2*0.25 + 3*0.25
         2.25
         """
-        x0, U = self._check_x0(x0), self._check_u(U)
-        try:
-            X = self._roll(x0, U, jac=False)[0]
-        except _NonFinite:
-            return float("inf")
-        return self._cost_of(X, U)
+        return self._evaluate(x0, U, self._cost_of, blown_up=float("inf"))
 
     def _gradient_of(self, X, U, As, Bs) -> np.ndarray:
         """Adjoint recursion: ``lam_T = 2 P x_T``, ``lam_k = 2 q_k Q x_k + A_k' lam_{k+1}``."""
@@ -527,12 +534,7 @@ class FiniteHorizonProblem:
         >>> prob.gradient([1.0], [[-0.5]]).tolist()  # 2*2*u + 2*3*(x0 + u)
         [[1.0]]
         """
-        x0, U = self._check_x0(x0), self._check_u(U)
-        try:
-            X, As, Bs = self._roll(x0, U, jac=True)
-        except _NonFinite as exc:
-            raise ValueError(str(exc)) from None
-        return self._gradient_of(X, U, As, Bs)
+        return self._evaluate(x0, U, self._gradient_of, jac=True)
 
     def _state_constraints(self, X, As=None, Bs=None):
         """Values ``c >= 0`` of the state bounds on ``x_1..x_T`` and, with jacobians, dc/dz.
@@ -574,12 +576,7 @@ class FiniteHorizonProblem:
         >>> prob.constraint_violation([1.0], [[0.25]])  # x1 = 1.25 > 0.5
         0.75
         """
-        x0, U = self._check_x0(x0), self._check_u(U)
-        try:
-            X = self._roll(x0, U, jac=False)[0]
-        except _NonFinite:
-            return float("inf")
-        return self._violation(X, U)
+        return self._evaluate(x0, U, self._violation, blown_up=float("inf"))
 
     def _violation(self, X, U) -> float:
         lo, hi = self.u_bounds
