@@ -106,23 +106,21 @@ def _as_function(phi, n_args: int, name: str):
                 f"got free symbols {free}"
             )
         symbols = list(free) + [sp.Dummy(f"d{i}") for i in range(n_args - len(free))]
-        fn = lambdify(symbols, phi, modules="numpy")
-
-        def vec(*args):
-            with np.errstate(all="ignore"):
-                out = fn(*args)
-            return np.broadcast_to(np.asarray(out, dtype=float), np.broadcast(*args).shape)
-
-        return vec, phi, symbols
+        return _vectorised(lambdify(symbols, phi, modules="numpy")), phi, symbols
     if callable(phi):
-
-        def vec(*args):
-            with np.errstate(all="ignore"):
-                out = phi(*args)
-            return np.broadcast_to(np.asarray(out, dtype=float), np.broadcast(*args).shape)
-
-        return vec, None, None
+        return _vectorised(phi), None, None
     raise ValueError(f"{name} must be a sympy expression or a callable, got {type(phi).__name__}")
+
+
+def _vectorised(fn):
+    """``fn`` as a float array function of the broadcast shape of its arguments (no warnings)."""
+
+    def vec(*args):
+        with np.errstate(all="ignore"):
+            out = fn(*args)
+        return np.broadcast_to(np.asarray(out, dtype=float), np.broadcast(*args).shape)
+
+    return vec
 
 
 def _grid(r_max: float, n: int) -> np.ndarray:
@@ -132,6 +130,24 @@ def _grid(r_max: float, n: int) -> np.ndarray:
 
 def _fail(cls, failed, witness, method, message):
     return ClassCheck(False, cls, failed, witness, method, message)
+
+
+def _holds(cls, method, message):
+    return ClassCheck(True, cls, None, None, method, message)
+
+
+def _tail(expr, symbols, index: int, target, sampled) -> tuple[bool, str, object]:
+    """Decide whether the function tends to ``target`` as variable ``index`` -> oo.
+
+    Returns ``(verdict, method, limit)``.
+
+    From sympy's limit when ``expr`` is given and sympy finds one (method
+    ``"symbolic"``), else ``sampled()`` (method ``"sampling"``, limit None).
+    """
+    lim = _limit(expr, symbols, index) if expr is not None else None
+    if lim is not None:
+        return bool(lim == target), "symbolic", lim
+    return sampled(), "sampling", None
 
 
 def _jump(fn, a: float, b: float, tol: float) -> float | None:
@@ -177,6 +193,28 @@ def _check_1d(fn, kind: str, r_max: float, n: int, prefix: str = "", var: str = 
         loc = _jump(fn, float(r[i]), float(r[i + 1]), 1e-6 * scale)
         if loc is not None:
             return prefix + "continuous", (loc,), f"it jumps near {var} = {loc:.6g}"
+    return None
+
+
+def _slice_failure(slice_of, values, kind: str, r_max: float, n: int, fixed: str):
+    """Return the failed KL check of the first slice ``slice_of(v)`` not of ``kind``, or None.
+
+    ``slice_of(v)`` is ``beta`` with the variable ``fixed`` set to ``v``; the
+    result names the failed condition and the slice.
+    """
+    label = "beta(., t)" if fixed == "t" else "beta(s, .)"
+    var = "s" if fixed == "t" else "t"
+    for v in values:
+        bad = _check_1d(slice_of(v), kind, r_max, n, f"{label}: ", var)
+        if bad:
+            failed, witness, why = bad
+            return _fail(
+                "KL",
+                failed,
+                (witness, (fixed, float(v))),
+                "sampling",
+                f"Not of class KL: for {fixed} = {v:.3g}, {label} {why[3:]}.",
+            )
     return None
 
 
@@ -246,11 +284,8 @@ def check_class_K(phi, *, r_max: float = 10.0, n_samples: int = 400) -> ClassChe
     if bad:
         failed, witness, why = bad
         return _fail("K", failed, witness, "sampling", f"Not of class K: {why}.")
-    return ClassCheck(
-        True,
+    return _holds(
         "K",
-        None,
-        None,
         "sampling",
         f"Class K on the samples of [0, {r_max:g}]: zero at 0, continuous, strictly increasing.",
     )
@@ -288,25 +323,17 @@ def check_class_K_infinity(phi, *, r_max: float = 10.0, n_samples: int = 400) ->
             base.message.replace("class K", "class K-infinity"),
         )
     fn, expr, symbols = _as_function(phi, 1, "phi")
-    lim = _limit(expr, symbols, 0) if expr is not None else None
-    if lim is not None:
-        unbounded, method = bool(lim == sp.oo), "symbolic"
-        detail = f"its limit as r -> inf is {lim}"
-    else:
-        unbounded, method = _unbounded_sampled(fn), "sampling"
-        detail = "its growth over the decades up to r = 1e12 levels off"
+    unbounded, method, lim = _tail(expr, symbols, 0, sp.oo, lambda: _unbounded_sampled(fn))
     if not unbounded:
+        detail = (
+            f"its limit as r -> inf is {lim}"
+            if method == "symbolic"
+            else "its growth over the decades up to r = 1e12 levels off"
+        )
         return _fail(
             "K_infinity", "unbounded", None, method, f"Class K but not K-infinity: {detail}."
         )
-    return ClassCheck(
-        True,
-        "K_infinity",
-        None,
-        None,
-        method,
-        "Class K-infinity: class K on the samples, and unbounded.",
-    )
+    return _holds("K_infinity", method, "Class K-infinity: class K on the samples, and unbounded.")
 
 
 def check_class_L(phi, *, r_max: float = 10.0, n_samples: int = 400) -> ClassCheck:
@@ -334,21 +361,16 @@ def check_class_L(phi, *, r_max: float = 10.0, n_samples: int = 400) -> ClassChe
     if bad:
         failed, witness, why = bad
         return _fail("L", failed, witness, "sampling", f"Not of class L: {why}.")
-    lim = _limit(expr, symbols, 0) if expr is not None else None
-    if lim is not None:
-        to_zero, method, detail = bool(lim == 0), "symbolic", f"its limit is {lim}"
-    else:
-        to_zero, method = _to_zero_sampled(fn, float(fn(np.array(0.0)))), "sampling"
-        detail = "its value at r = 1e12 is not small"
+    to_zero, method, lim = _tail(
+        expr, symbols, 0, 0, lambda: _to_zero_sampled(fn, float(fn(np.array(0.0))))
+    )
     if not to_zero:
+        detail = (
+            f"its limit is {lim}" if method == "symbolic" else "its value at r = 1e12 is not small"
+        )
         return _fail("L", "tends to 0", None, method, f"Not of class L: {detail}, not 0.")
-    return ClassCheck(
-        True,
-        "L",
-        None,
-        None,
-        method,
-        "Class L: continuous, strictly decreasing on the samples, tends to 0.",
+    return _holds(
+        "L", method, "Class L: continuous, strictly decreasing on the samples, tends to 0."
     )
 
 
@@ -400,61 +422,38 @@ def check_class_KL(
     n_slices = int(finite_scalar(n_slices, "n_slices", low=2))
     fn, expr, symbols = _as_function(beta, 2, "beta")
     t_slices = np.concatenate([[0.0], np.geomspace(1e-3, t_max, n_slices - 1)])
-    for tv in t_slices:
-        bad = _check_1d(lambda r, tv=tv: fn(r, tv), "K", s_max, n_samples, "beta(., t): ", "s")
-        if bad:
-            failed, witness, why = bad
-            return _fail(
-                "KL",
-                failed,
-                (witness, ("t", float(tv))),
-                "sampling",
-                f"Not of class KL: for t = {tv:.3g}, beta(., t) {why[3:]}.",
-            )
     s_slices = np.geomspace(1e-3, s_max, n_slices)
     if include_zero_s:
         s_slices = np.concatenate([[0.0], s_slices])
-    for sv in s_slices:
-        bad = _check_1d(lambda r, sv=sv: fn(sv, r), "L", t_max, n_samples, "beta(s, .): ", "t")
-        if bad:
-            failed, witness, why = bad
-            return _fail(
-                "KL",
-                failed,
-                (witness, ("s", float(sv))),
-                "sampling",
-                f"Not of class KL: for s = {sv:.3g}, beta(s, .) {why[3:]}.",
-            )
-    method = "sampling"
-    if expr is not None:
-        lim = _limit(expr, symbols, 1)
-        if lim is not None:
-            method = "symbolic"
-            if lim != 0:
-                return _fail(
-                    "KL",
-                    "beta(s, .): tends to 0",
-                    None,
-                    method,
-                    f"Not of class KL: beta(s, t) tends to {lim} as t -> inf.",
-                )
-    if method == "sampling":
-        for sv in s_slices[s_slices > 0]:
-            if not _to_zero_sampled(lambda r, sv=sv: fn(sv, r), float(fn(sv, 0.0))):
-                return _fail(
-                    "KL",
-                    "beta(s, .): tends to 0",
-                    (("s", float(sv)),),
-                    method,
-                    f"Not of class KL: beta({sv:.3g}, t) does not tend to 0.",
-                )
-    return ClassCheck(
-        True,
-        "KL",
-        None,
-        None,
-        method,
-        "Class KL on the sampled slices: K in s for each t, L in t for each s > 0.",
+    failure = _slice_failure(lambda tv: lambda r: fn(r, tv), t_slices, "K", s_max, n_samples, "t")
+    if failure is None:  # (a failed ClassCheck is falsy: compare with None)
+        failure = _slice_failure(
+            lambda sv: lambda r: fn(sv, r), s_slices, "L", t_max, n_samples, "s"
+        )
+    if failure is not None:
+        return failure
+    late = []  # sampling: the first slice beta(s, .) that does not tend to 0
+
+    def sampled() -> bool:
+        late.extend(
+            sv
+            for sv in s_slices[s_slices > 0]
+            if not _to_zero_sampled(lambda r, sv=sv: fn(sv, r), float(fn(sv, 0.0)))
+        )
+        return not late
+
+    to_zero, method, lim = _tail(expr, symbols, 1, 0, sampled)
+    if not to_zero:
+        witness, message = (
+            (None, f"beta(s, t) tends to {lim} as t -> inf")
+            if method == "symbolic"
+            else ((("s", float(late[0])),), f"beta({late[0]:.3g}, t) does not tend to 0")
+        )
+        return _fail(
+            "KL", "beta(s, .): tends to 0", witness, method, f"Not of class KL: {message}."
+        )
+    return _holds(
+        "KL", method, "Class KL on the sampled slices: K in s for each t, L in t for each s > 0."
     )
 
 
