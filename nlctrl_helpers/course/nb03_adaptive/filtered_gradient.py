@@ -38,12 +38,10 @@ import sympy as sp
 from nlctrl_helpers.core._validate import positive
 from nlctrl_helpers.core.systems import Parameter, SymbolicSystem
 from nlctrl_helpers.course.nb03_adaptive.adaptive_plant import (
-    REFERENCE_KINDS,
     T,
-    reference_signal,
     second_order_symbols,
 )
-from nlctrl_helpers.course.nb03_adaptive.mit_rule import second_order_parameters
+from nlctrl_helpers.course.nb03_adaptive.mit_rule import adaptive_loop
 
 __all__ = ["LAWS", "filtered_gradient_system", "initial_state", "filtered_parametrisation"]
 
@@ -111,32 +109,16 @@ def filtered_gradient_system(reference: str = "sine", law: str = "gradient") -> 
     >>> filtered_gradient_system("step", "least_squares").n_states
     13
     """
-    if reference not in REFERENCE_KINDS or reference == "none":
-        raise ValueError(f"reference must be one of {REFERENCE_KINDS[1:]}, got {reference!r}")
+    loop = adaptive_loop(reference)
     if law not in LAWS:
         raise ValueError(f"law must be one of {LAWS}, got {law!r}")
-    sym = second_order_symbols()
-    y, yd, ym, ymd, a1, a2, th1, th2 = (
-        sym[n] for n in ("y", "yd", "ym", "ymd", "a1", "a2", "theta1", "theta2")
-    )
+    y, yd, ym, ymd, th1, th2 = (loop[n] for n in ("y", "yd", "ym", "ymd", "theta1", "theta2"))
+    g, r, u, params = loop["gamma"], loop["r"], loop["u"], loop["params"]
     z, zd, w, wd = sp.symbols("z zd w wd", real=True)
-    params = second_order_parameters()
-    g, A, om = (p.symbol for p in params[2:5])
-    r = reference_signal(reference, A, om)
-    u = th1 * yd + th2 * y + r
     phi = sp.Matrix([-zd, -z])  # [yd_f, y_f]
     eps = y - th1 * phi[0] - th2 * phi[1] - w
     states = [y, yd, ym, ymd, z, zd, w, wd, th1, th2]
-    rhs = [
-        yd,
-        -a1 * yd - a2 * y + u,
-        ymd,
-        -2 * ymd - ym + r,
-        zd,
-        -2 * zd - z + y,
-        wd,
-        -2 * wd - w + u,
-    ]
+    rhs = [*loop["rhs"], zd, -2 * zd - z + y, wd, -2 * wd - w + u]
     if law == "gradient":
         rhs += list(g * eps * phi)
     else:

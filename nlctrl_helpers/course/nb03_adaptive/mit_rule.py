@@ -48,6 +48,7 @@ from nlctrl_helpers.course.nb03_adaptive.adaptive_plant import (
 
 __all__ = [
     "RunClass",
+    "adaptive_loop",
     "ThresholdResult",
     "classify_run",
     "floquet_multiplier",
@@ -84,6 +85,34 @@ def second_order_parameters() -> list[Parameter]:
         Parameter(sp.Symbol("A", real=True), 1.0, 0.0, 3.0, 0.1, "reference amplitude"),
         Parameter(sp.Symbol("omega", real=True), 1.0, 0.2, 4.0, 0.1, "reference freq.", "rad/s"),
     ]
+
+
+def adaptive_loop(reference: str) -> dict:
+    """Return the part the MIT-rule and filtered-gradient loops share, by name.
+
+    The plant ``y'' = -a1 y' - a2 y + u`` under ``u = theta1 y' + theta2 y + r``, the
+    reference model ``ym'' = -2 ym' - ym + r`` and the reference ``r`` of kind
+    ``reference``: the symbols of :func:`~.adaptive_plant.second_order_symbols`, and
+    ``params`` (:func:`second_order_parameters`), ``gamma``, ``r``, ``u`` and ``rhs``
+    (the right-hand sides of ``y, yd, ym, ymd``).
+
+    Examples
+    --------
+    >>> loop = adaptive_loop("step")
+    >>> loop["u"]
+    A + theta1*yd + theta2*y
+    """
+    if reference not in REFERENCE_KINDS or reference == "none":
+        raise ValueError(f"reference must be one of {REFERENCE_KINDS[1:]}, got {reference!r}")
+    loop = dict(second_order_symbols())
+    y, yd, ym, ymd, a1, a2 = (loop[n] for n in ("y", "yd", "ym", "ymd", "a1", "a2"))
+    params = second_order_parameters()
+    gamma, amplitude, omega = (p.symbol for p in params[2:5])
+    r = reference_signal(reference, amplitude, omega)
+    u = loop["theta1"] * yd + loop["theta2"] * y + r
+    rhs = [yd, -a1 * yd - a2 * y + u, ymd, -2 * ymd - ym + r]
+    loop.update(params=params, gamma=gamma, r=r, u=u, rhs=rhs)
+    return loop
 
 
 def sensitivity_transfer_functions() -> dict[str, sp.Expr]:
@@ -134,29 +163,24 @@ def mit_rule_system(reference: str = "sine", sensitivity: str = "model") -> Symb
     >>> mit_rule_system("step", "plant").rhs[5]
     -s*(a2 - theta2) + sd*(-a1 + theta1) + y
     """
-    if reference not in REFERENCE_KINDS or reference == "none":
-        raise ValueError(f"reference must be one of {REFERENCE_KINDS[1:]}, got {reference!r}")
+    loop = adaptive_loop(reference)
     if sensitivity not in SENSITIVITIES:
         raise ValueError(f"sensitivity must be one of {SENSITIVITIES}, got {sensitivity!r}")
-    sym = second_order_symbols()
     y, yd, ym, ymd, a1, a2, th1, th2 = (
-        sym[n] for n in ("y", "yd", "ym", "ymd", "a1", "a2", "theta1", "theta2")
+        loop[n] for n in ("y", "yd", "ym", "ymd", "a1", "a2", "theta1", "theta2")
     )
+    g, r, u = loop["gamma"], loop["r"], loop["u"]
     s, sd = sp.symbols("s sd", real=True)
-    params = second_order_parameters()
-    g, A, w = (p.symbol for p in params[2:5])
-    r = reference_signal(reference, A, w)
-    u = th1 * yd + th2 * y + r
     e = y - ym
     if sensitivity == "model":
         sdd = -2 * sd - s + y
     else:
         sdd = -(a1 - th1) * sd - (a2 - th2) * s + y
-    rhs = [yd, -a1 * yd - a2 * y + u, ymd, -2 * ymd - ym + r, sd, sdd, -g * e * sd, -g * e * s]
+    rhs = [*loop["rhs"], sd, sdd, -g * e * sd, -g * e * s]
     return SymbolicSystem(
         [y, yd, ym, ymd, s, sd, th1, th2],
         rhs,
-        params=params,
+        params=loop["params"],
         time=T,
         outputs={"e": e, "u": u, "r": r},
         name=f"MIT rule, {reference} reference, {sensitivity} sensitivities",
