@@ -118,6 +118,39 @@ def test_placeholder_is_not_answered_yet(kind, placeholder):
     assert ("`...`" if placeholder is ... else "`None`") in result.message
 
 
+@pytest.mark.parametrize("kind", FACTORIES)
+def test_every_kind_turns_an_internal_error_into_a_result(kind, monkeypatch):
+    # one safety net for all kinds: a comparison that breaks never shows a traceback
+    check = FACTORIES[kind]()
+
+    def broken(answer):
+        raise KeyError("the secret expected answer")
+
+    monkeypatch.setattr(check._judge, "_judge", broken)
+    result = check("b" if kind == "choice" else 1.0)
+    assert not result.passed and result.answered
+    assert result.message.endswith("could not be checked (KeyError).")
+    assert "secret" not in everything_shown(result)
+
+
+@pytest.mark.parametrize(
+    ("make", "wrong", "what"),
+    [
+        (lambda h: make_expression_check(x**2 + 1, hints=h), (1 + x**2), "the expected answer"),
+        (lambda h: make_number_check(2.5, hints=h), 2.5 + 1e-9, "the expected answer"),
+        (lambda h: make_matrix_check([[1, 2], [3, 4]], hints=h), [[1, 2], [3, 4]], "the expected"),
+        (
+            lambda h: make_function_check(lambda t: t**2, [1.0, 2.0], hints=h),
+            lambda t: t * t,
+            "the reference function",
+        ),
+    ],
+)
+def test_every_kind_rejects_a_hint_that_is_the_answer(make, wrong, what):
+    with pytest.raises(ValueError, match=rf"hints\[0\] is equivalent to {what}"):
+        make([(wrong, "a hint")])
+
+
 # ----------------------------------------------------------------------------- expressions
 
 
