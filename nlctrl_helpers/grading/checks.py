@@ -405,6 +405,24 @@ class _Exercise:
         """Return the :class:`AnswerCheck` a notebook calls (it shows no answer)."""
         return AnswerCheck(self, name=self.name, description=self.description)
 
+    def _symbolic_expected(self, expected, symbols, read):
+        """Read a symbolic expected answer with ``read(expected, namespace, "expected")``.
+
+        Sets ``namespace`` (the exercise's symbols by name, which answers are matched
+        to) and ``allowed`` (the symbols an answer may contain: ``symbols``, or those
+        of ``expected``); returns what ``read`` returned (an expression or an array).
+        """
+        given = _symbol_tuple(symbols)
+        self.namespace = {s.name: s for s in given}
+        value = read(expected, self.namespace, "expected")
+        entries = value.flat if isinstance(value, np.ndarray) else [value]
+        free = frozenset().union(*(e.free_symbols for e in entries))
+        _check_listed(free, given, symbols)
+        for s in free:
+            self.namespace.setdefault(s.name, s)
+        self.allowed = frozenset(given) if symbols is not None else free
+        return value
+
     def _wrong_answers(self, hints, convert, expected, *, what="the expected answer") -> list:
         """Return ``[(value, text)]`` of ``hints``, each wrong answer read by ``convert``.
 
@@ -481,13 +499,7 @@ class _ExpressionExercise(_Exercise):
 
     def __init__(self, expected, symbols, hints, *, name, hint, rtol, atol, timeout):
         super().__init__(name=name, hint=hint, rtol=rtol, atol=atol, timeout=timeout)
-        given = _symbol_tuple(symbols)
-        self.namespace = {s.name: s for s in given}
-        self.expected = _author_expression(expected, self.namespace, "expected")
-        _check_listed(self.expected.free_symbols, given, symbols)
-        for s in self.expected.free_symbols:
-            self.namespace.setdefault(s.name, s)
-        self.allowed = frozenset(given) if symbols is not None else self.expected.free_symbols
+        self.expected = self._symbolic_expected(expected, symbols, _author_expression)
         self.values = expression_values(self.expected)
         self.hints = self._wrong_answers(
             hints,
@@ -871,15 +883,9 @@ class _MatrixExercise(_Exercise):
 
     def __init__(self, expected, symbols, hints, *, name, hint, rtol, atol, timeout):
         super().__init__(name=name, hint=hint, rtol=rtol, atol=atol, timeout=timeout)
-        given = _symbol_tuple(symbols)
-        self.namespace = {s.name: s for s in given}
-        self.entries = _author_entries(expected, self.namespace, "expected")
+        self.entries = self._symbolic_expected(expected, symbols, _author_entries)
         self.shape = self.entries.shape
         free = set().union(*(e.free_symbols for e in self.entries.flat))
-        _check_listed(free, given, symbols)
-        for s in free:
-            self.namespace.setdefault(s.name, s)
-        self.allowed = frozenset(given) if symbols is not None else frozenset(free)
         self.symbolic = bool(free)
         self.min_points = MIN_POINTS if self.symbolic else 1
         self.values = self._values(self.entries)
