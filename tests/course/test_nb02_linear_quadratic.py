@@ -1,6 +1,7 @@
 import numpy as np
 import pytest
 import scipy.linalg
+from lq_reference import stacked_lq
 
 from nlctrl_helpers.course.nb02_optimisation_mpc.linear_quadratic import (
     finite_horizon_lq,
@@ -13,21 +14,6 @@ A = np.array([[1.0, 0.1], [0.5, 0.98]])
 B = np.array([[0.0], [0.1]])
 Q = np.diag([1.0, 0.2])
 R = np.array([[0.3]])
-
-
-def stacked_lq(A, B, Q, R, P, T):
-    """Prediction matrices: X = Phi x0 + Gamma U (U stacked u_0..u_{T-1})."""
-    n, m = B.shape
-    Phi = np.vstack([np.linalg.matrix_power(A, k) for k in range(T + 1)])
-    Gamma = np.zeros(((T + 1) * n, T * m))
-    for k in range(1, T + 1):
-        for j in range(k):
-            Gamma[k * n : (k + 1) * n, j * m : (j + 1) * m] = (
-                np.linalg.matrix_power(A, k - 1 - j) @ B
-            )
-    Qbar = scipy.linalg.block_diag(*([Q] * T + [P]))
-    Rbar = scipy.linalg.block_diag(*([R] * T))
-    return Phi, Gamma, Qbar, Rbar
 
 
 def test_riccati_recursion_matches_the_stacked_least_squares_optimum():

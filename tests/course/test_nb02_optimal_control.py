@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
-import scipy.linalg
 import sympy as sp
+from lq_reference import stacked_lq
 from scipy.optimize import lsq_linear
 
 from nlctrl_helpers.core.systems import Parameter, SymbolicSystem
@@ -27,17 +27,7 @@ def linear_plant():
 
 
 def stacked(T, P):
-    n, m = B.shape
-    Phi = np.vstack([np.linalg.matrix_power(A, k) for k in range(T + 1)])
-    Gamma = np.zeros(((T + 1) * n, T * m))
-    for k in range(1, T + 1):
-        for j in range(k):
-            Gamma[k * n : (k + 1) * n, j * m : (j + 1) * m] = (
-                np.linalg.matrix_power(A, k - 1 - j) @ B
-            )
-    Qbar = scipy.linalg.block_diag(*([Q] * T + [P]))
-    Rbar = scipy.linalg.block_diag(*([R] * T))
-    return Phi, Gamma, Qbar, Rbar
+    return stacked_lq(A, B, Q, R, P, T)
 
 
 def test_unconstrained_linear_quadratic_optimum_matches_riccati():
