@@ -225,6 +225,56 @@ def test_erratum_e4_2_4_def6_delta():
         assert not _implication_holds(dv, sp.Integer(1))
 
 
+# ------------------------------------------------------------------ 4.2.3 Definition 4, delta > 0
+_xc = sp.Symbol("x", real=True)
+
+
+def _unit_step(v):
+    return sp.Piecewise((1, v > 0), (0, True))
+
+
+def _continuity_implication(f, delta, eps):
+    """At x0 = 0: does |x| < delta imply |f(x) - f(0)| < eps for every real x?
+
+    Decided exactly: the premise set is empty iff delta <= 0 (the implication is then vacuously
+    true); otherwise it is the interval (-delta, delta), and the implication is the inclusion
+    of that interval in the set where |f(x) - f(0)| < eps.
+    """
+    premise = sp.solveset(sp.Abs(_xc) < delta, _xc, sp.S.Reals)
+    if premise is sp.S.EmptySet:
+        return True
+    conclusion = sp.solveset(sp.Abs(f(_xc) - f(0)) < eps, _xc, sp.S.Reals)
+    return bool(premise.is_subset(conclusion))
+
+
+@cache  # evaluated once per process: the row test and the swap meta-test share it
+def printed_4_2_3_def4():  # the printed Definition 4 (any delta) calls the unit step discontinuous
+    # continuous iff for each eps some delta works; delta = 0 works for every eps tried
+    eps_values = (sp.Rational(1, 10), sp.Rational(1, 2), sp.Integer(1))
+    return not all(_continuity_implication(_unit_step, sp.Integer(0), e) for e in eps_values)
+
+
+@cache  # evaluated once per process: the row test and the swap meta-test share it
+def corrected_4_2_3_def4():  # with delta > 0: eps = 1/2 defeats every delta > 0; x is continuous
+    delta, eps = sp.Symbol("delta", positive=True), sp.Symbol("epsilon", positive=True)
+    step_rejected = not _continuity_implication(_unit_step, delta, sp.Rational(1, 2))
+    identity_accepted = _continuity_implication(lambda v: v, eps, eps)  # delta = eps
+    return step_rejected and identity_accepted
+
+
+def test_erratum_e4_2_3_def4_delta():
+    assert printed_4_2_3_def4() is False and corrected_4_2_3_def4() is True
+    # the witness of the jump, for concrete delta > 0: x = delta/2 is in the premise, jump 1
+    for dv in (sp.Rational(1, 1000), sp.Integer(1), sp.Integer(50)):
+        assert sp.Abs(dv / 2) < dv and _unit_step(dv / 2) - _unit_step(0) == 1
+        assert not _continuity_implication(_unit_step, dv, sp.Rational(1, 2))
+    # a continuous function at the same point passes with a suitable delta > 0, not any
+    for ev in (sp.Rational(1, 10), sp.Integer(2)):
+        assert _continuity_implication(lambda v: 3 * v, ev / 3, ev)  # delta = eps/3 for 3x
+        assert not _continuity_implication(lambda v: 3 * v, ev, ev)  # a delta too large fails
+        assert _continuity_implication(_unit_step, -ev, ev)  # delta < 0: vacuous, even the step
+
+
 def test_beyond_e4_2_4_hierarchy():
     # stable, not attractive: harmonic oscillator keeps ||x|| constant
     t = np.linspace(0, 50, 501)
@@ -658,6 +708,74 @@ def test_erratum_e4_5_thm47_norm():
     assert check_norm_argument(np.diag([0.5, -0.3])).argument_holds
 
 
+# ------------------------------------------------------------------ 4.5 Theorem 4.7 via Theorem 4.6
+def _thm46_hypotheses_hold_for_saturating_map():
+    """x+ = x/(1+x^2), V = |x|, a1 = a2 = id, a3(r) = r^3/(1+r^2): (4.26), (4.27) exactly."""
+    r = sp.Symbol("r", nonnegative=True)
+    xp = sp.Symbol("x", positive=True)  # V and the map are odd/even in x: x > 0 suffices
+    decrease = sp.simplify(xp / (1 + xp**2) - xp + xp**3 / (1 + xp**2)) == 0  # (4.27), equality
+    return decrease and check_class_K_infinity(r**3 / (1 + r**2)).holds
+
+
+def _saturating_map_is_exponentially_stable():
+    """Exactly decided: no a, b > 0 give |x_k| <= a |x_0| e^{-bk} (here from 0 < x_0 <= 1).
+
+    With y = 1/x^2 the map is y+ = y + 2 + 1/y, so y+ <= y + 3 while y >= 1 (and y grows, so
+    it stays >= 1): |x_k| >= (1/x_0^2 + 3k)^{-1/2}. An exponential bound would then need
+    e^{bk} / sqrt(1/x_0^2 + 3k) <= a x_0 for all k, but that quotient tends to infinity.
+    """
+    xp, y, k, b, c = sp.symbols("x y k b c", positive=True)
+    y_next = 1 / (xp / (1 + xp**2)) ** 2
+    recursion = sp.simplify(y_next - (1 / xp**2 + 2 + xp**2)) == 0
+    step_bound = sp.simplify((y + 2 + 1 / y) - (y + 3) - (1 - y) / y) == 0  # <= 0 iff y >= 1
+    grows = sp.simplify(y_next - 1 / xp**2 - 2 - xp**2) == 0  # y+ - y = 2 + x^2 > 0
+    rate_beaten = sp.limit(sp.exp(b * k) / sp.sqrt(c + 3 * k), k, sp.oo) == sp.oo
+    lower_bound_proved = recursion and step_bound and grows and rate_beaten
+    return not lower_bound_proved
+
+
+@cache  # evaluated once per process: the row test and the swap meta-test share it
+def printed_4_5_via_thm46():  # Theorem 4.6's hypotheses give exponential stability (this map)
+    hyp = _thm46_hypotheses_hold_for_saturating_map()
+    return bool(not hyp or _saturating_map_is_exponentially_stable())
+
+
+@cache  # evaluated once per process: the row test and the swap meta-test share it
+def corrected_4_5_via_thm46():  # one-power bounds give the rate 1 - c3/c2 (A = [[.5, 4], [0, .5]])
+    P = sp.Matrix(2, 2, sp.symbols("s11 s12 s21 s22"))
+    P = P.subs(sp.solve(list(_A_NN.T * P * _A_NN - P + sp.eye(2)), list(P), dict=True)[0])
+    c1, c2 = sorted(P.eigenvals(), key=float)  # c1 ||x||^2 <= x'Px <= c2 ||x||^2; c3 = 1
+    rho = 1 - 1 / c2
+    # V(Ax) <= rho V(x) for all x  <=>  rho P - A'PA is positive semidefinite
+    contraction = all(
+        sp.simplify(ev).is_nonnegative for ev in (rho * P - _A_NN.T * P * _A_NN).eigenvals()
+    )
+    # the resulting bound ||x_k||^2 <= (c2/c1) rho^k ||x_0||^2 along the map, from e2
+    A, x = np.array(_A_NN, dtype=float), np.array([0.0, 1.0])
+    ratio, r = float(c2 / c1), float(rho)
+    bound_holds = True
+    for k in range(200):
+        bound_holds &= bool(x @ x <= ratio * r**k * (1 + 1e-9))
+        x = A @ x
+    return bool(contraction and 0 < r < 1 and bound_holds)
+
+
+def test_erratum_e4_5_thm47_via_thm46():
+    assert printed_4_5_via_thm46() is False and corrected_4_5_via_thm46() is True
+    # the lower bound |x_k| >= (1/x_0^2 + 3k)^(-1/2), along the iterates, from three x_0 in (0, 1]
+    k = np.arange(20001)
+    for x0 in (1.0, 0.5, 0.05):
+        xs = np.empty(k.size)
+        xs[0] = x0
+        for i in range(1, k.size):
+            xs[i] = xs[i - 1] / (1 + xs[i - 1] ** 2)
+        assert np.all(xs * np.sqrt(1 / x0**2 + 3 * k) >= 1 - 1e-9)
+        # no geometric rate: the one-step ratio tends to 1 (it is 1/(1 + x_k^2))
+        assert xs[-1] / xs[-2] > 1 - 1e-4
+    # and a rate that would hold early is broken later: |x_k| > 0.99^k x_0 eventually
+    assert xs[-1] > 0.99 ** k[-1] * xs[0]
+
+
 CLAIMS = {
     "4.2.2-pnorm-inf": [(printed_4_2_2, corrected_4_2_2)],
     "4.2.3-kl-s0": [(printed_4_2_3, corrected_4_2_3)],
@@ -675,4 +793,6 @@ CLAIMS = {
     "4.5-def12-limit": [(printed_4_5_def12, corrected_4_5_def12)],
     "4.5-thm47-map": [(printed_4_5_map, corrected_4_5_map)],
     "4.5-thm47-norm": [(printed_4_5_norm, corrected_4_5_norm)],
+    "4.5-thm47-via-thm46": [(printed_4_5_via_thm46, corrected_4_5_via_thm46)],
+    "4.2.3-def4-delta": [(printed_4_2_3_def4, corrected_4_2_3_def4)],
 }

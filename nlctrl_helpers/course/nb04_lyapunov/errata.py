@@ -360,4 +360,50 @@ ERRATA = [
         kind="erratum",
         verdict="The strict inequality fails on the top eigenvector of P; only <= holds.",
     ),
+    Erratum(
+        id="4.2.3-def4-delta",
+        section="4.2.3",
+        location="Definition 4 (continuity)",
+        notes_say=r"$f$ is continuous at $x_0$ 'if for every $\epsilon > 0$ there is a "
+        r"$\delta$ such at $\|f(x) - f(x_0)\| < \epsilon$ whenever $\|x - x_0\| < \delta$'",
+        correction=r"for every $\epsilon > 0$ there is a $\delta > 0$ such that "
+        r"$\|f(x) - f(x_0)\| < \epsilon$ whenever $\|x - x_0\| < \delta$ ($\delta$ may depend "
+        r"on $\epsilon$ and $x_0$).",
+        why=r"With $\delta \le 0$ allowed no $x$ satisfies $\|x - x_0\| < \delta$, the "
+        r"implication holds vacuously and every function is continuous everywhere: the unit "
+        r"step ($1$ for $x > 0$, $0$ otherwise) would be continuous at 0, although for every "
+        r"$\delta > 0$ the point $x = \delta/2$ gives a jump of 1. Definition 6 misses the same "
+        r"$\delta > 0$ (4.2.4-def6-delta).",
+        category="claim",
+        notebook=_NB,
+        kind="erratum",
+        verdict="With delta = 0 allowed the printed definition calls the unit step continuous "
+        "at 0.",
+    ),
+    Erratum(
+        id="4.5-thm47-via-thm46",
+        section="4.5",
+        location="argument for Theorem 4.7, 'from the application of Theorem 4.6'",
+        notes_say=r"Theorem 4.7 (global **exponential** stability) 'can quickly be seen ... "
+        r"from the application of Theorem 4.6'; the argument ends once the two conditions of "
+        r"Theorem 4.6 hold",
+        correction=r"the hypotheses of Theorem 4.6 give no rate (at most global asymptotic "
+        r"stability). Exponential stability needs bounds of one power $p$: "
+        r"$c_1\|x\|^p \le V(x) \le c_2\|x\|^p$ and $V(x_{k+1}) - V(x_k) \le -c_3\|x_k\|^p$ give "
+        r"$V(x_{k+1}) \le (1 - c_3/c_2)V(x_k)$, so "
+        r"$\|x_k\| \le (c_2/c_1)^{1/p}(1 - c_3/c_2)^{k/p}\|x_0\|$. For $x_{k+1} = Ax_k$ with "
+        r"$\lambda_A < 1$: $V = x'Px$ with $A'PA - P = -I$, $p = 2$, "
+        r"$c_1 = \lambda_{\min}(P)$, $c_2 = \lambda_{\max}(P)$, $c_3 = 1$.",
+        why=r"$x_{k+1} = x_k/(1 + x_k^2)$ with $V = |x|$ meets every hypothesis of Theorem 4.6 "
+        r"($a_1 = a_2$ the identity, $a_3(r) = r^3/(1 + r^2) \in \mathcal K_\infty$) and is not "
+        r"exponentially stable: $1/x_{k+1}^2 = 1/x_k^2 + 2 + x_k^2 \le 1/x_k^2 + 3$ while "
+        r"$|x_k| \le 1$, so $|x_k| \ge (1/x_0^2 + 3k)^{-1/2}$, slower than any "
+        r"$a|x_0|e^{-bk}$. The notes' own $a_i$ are linear ($p = 1$), so the missing step is "
+        r"this one line, once the decrease itself is repaired (4.5-thm47-norm).",
+        category="claim",
+        notebook=_NB,
+        kind="erratum",
+        verdict="Theorem 4.6's hypotheses hold for x+ = x/(1+x^2), which is not exponentially "
+        "stable: applying Theorem 4.6 cannot give the exponential stability of Theorem 4.7.",
+    ),
 ]
