@@ -163,6 +163,16 @@ def run(method, rtol, atol):
     return sol.t.size - 1, sol.nfev, float(np.max(np.abs(sol.sol(T_EVAL) - exact(T_EVAL))))
 
 
+def fixed_step_error(method, h):
+    """Max error against the exact solution of a fixed-step run (every step has length h)."""
+    sol = solve_ivp(
+        closed_loop, (0.0, T_FINAL), X0, method=method, rtol=1.0, atol=1e9, first_step=h,
+        max_step=h, dense_output=True,
+    )  # fmt: skip
+    assert sol.success and np.allclose(np.diff(sol.t)[:-1], h)
+    return float(np.max(np.abs(sol.sol(T_EVAL) - exact(T_EVAL))))
+
+
 def test_beyond_e4_6_1_stiff():
     # the exact solution is right: it satisfies the ODE (central differences in time)
     t = np.linspace(0.0, T_FINAL, 2001)
@@ -178,6 +188,10 @@ def test_beyond_e4_6_1_stiff():
     _, _, e23 = run("RK23", 1e-3, 1e-6)
     _, _, e45 = run("RK45", 1e-3, 1e-6)
     assert e45 < e23
+    # the same work with fixed steps (atol = 1e9 accepts every step; max_step sets it): RK23 costs
+    # 3 evaluations per step and RK45 6, so RK45 at 2h does RK23's work at h; no counts asserted
+    for h in (0.01, 0.005):
+        assert fixed_step_error("RK45", 2 * h) < fixed_step_error("RK23", h) / 4
     # in (xi, z) the loop is linear with eigenvalues -5 +- i
     assert np.allclose(sorted(np.linalg.eigvals(np.array([[-K, 1.0], [-1.0, -K]])).imag), [-1, 1])
 

@@ -57,7 +57,9 @@ ERRATA = [
         r"below 30 in magnitude (about 5 after the first second); in $(\xi, z)$ the loop is "
         r"linear with eigenvalues $-5 \pm i$; at MATLAB's default tolerances RK45 (the "
         r"Dormand-Prince pair of ode45) is more accurate here than RK23 (the Bogacki-Shampine "
-        r"pair of ode23). So ode45 serves this example well.",
+        r"pair of ode23), and at the same work (fixed steps, RK45 at twice RK23's step: 6 and 3 "
+        r"evaluations per step) its error is roughly 10 to 50 times smaller. So ode45 serves "
+        r"this example well.",
         why=r"'Slightly stiff' and 'more reliable' are judgements; in $(\xi, z)$ the exact "
         r"solution is a matrix exponential, so every solver can be measured against it.",
         category="further",
