@@ -113,13 +113,13 @@ class Erratum:
 
     @property
     def test_name(self) -> str:
-        """Name of the unit test that proves the row."""
+        """Name of the unit test that checks the row."""
         prefix = "test_erratum_" if self.is_erratum else "test_beyond_"
         return prefix + self.slug
 
     @property
     def test_id(self) -> str:
-        """Pytest node id of the test that proves the row (for lecturers).
+        """Pytest node id of the test that checks the row (for lecturers).
 
         Examples
         --------
@@ -140,7 +140,7 @@ class Erratum:
         The ``<div>`` lines are separated from the Markdown by blank lines, so both
         JupyterLab and the book (MyST) render the bold labels and the ``$...$`` maths
         inside the box. An erratum has an orange left border, a "Beyond the notes" row a
-        blue one; a small muted last line names the test that proves the row.
+        blue one; a small muted last line names the test that checks the row.
 
         Examples
         --------
@@ -161,7 +161,7 @@ class Erratum:
             f"**{correct}:** {self.correction}\n\n"
             f"**{why}:** {self.why}\n\n"
             f'<p class="nlctrl-lecturer-note" style="font-size:0.8em;color:#57606a;'
-            f"margin:0.4em 0 0.2em\">lecturer's note: proved by "
+            f"margin:0.4em 0 0.2em\">lecturer's note: checked by "
             f"<code>{html.escape(self.test_id)}</code></p>\n\n"
             "</div>"
         )

@@ -1,4 +1,4 @@
-"""The errata table itself: well-formed, two kinds of row, every row proved by a named test."""
+"""The errata table itself: well-formed, two kinds of row, every row checked by a named test."""
 
 import ast
 import pathlib
