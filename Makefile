@@ -13,6 +13,9 @@ STAMP  := $(VENV)/.installed-stamp
 REQS   ?= requirements.txt
 CHROMIUM ?= /usr/bin/chromium
 NB     ?= notebooks
+# pytest -k for one notebook: "05_" from NB=05 or NB=notebooks/05_backstepping.ipynb
+# (a bare "00" would also pick every test id containing "100")
+NB_K    = $(firstword $(subst _, ,$(basename $(notdir $(NB)))))_
 PORT   ?= 8888
 # Notebook runs (tests/notebooks: Run All in a real kernel, then questions to that kernel):
 # two workers, one notebook module per worker at a time.
@@ -69,7 +72,7 @@ test-browser: $(STAMP)
 	@[ -x "$(CHROMIUM)" ] || { echo "Chromium not found at $(CHROMIUM) (Debian: apt-get install chromium; or set CHROMIUM=...)"; exit 1; }
 	NLCTRL_CHROMIUM="$(CHROMIUM)" "$(BIN)/pytest" -q -p no:cacheprovider \
 	  tests_browser/test_notebooks_in_browser.py tests_browser/test_page_checks.py \
-	  $(if $(filter-out notebooks,$(NB)),-k "$(basename $(notdir $(NB))) or page_checks")
+	  $(if $(filter-out notebooks,$(NB)),-k "$(NB_K) or page_checks")
 
 # What a student sees, strictly: after Run All page = kernel = documented defaults for every
 # panel, no errors or stray reprs, layout at 100 %, 150 % and 1366x768, and a scripted
@@ -78,7 +81,7 @@ test-browser: $(STAMP)
 test-student-view: $(STAMP)
 	@[ -x "$(CHROMIUM)" ] || { echo "Chromium not found at $(CHROMIUM) (Debian: apt-get install chromium; or set CHROMIUM=...)"; exit 1; }
 	NLCTRL_CHROMIUM="$(CHROMIUM)" "$(BIN)/pytest" -q -p no:cacheprovider tests_browser/test_student_view.py \
-	  $(if $(filter-out notebooks,$(NB)),-k "$(basename $(notdir $(NB)))")
+	  $(if $(filter-out notebooks,$(NB)),-k "$(NB_K)")
 
 browser-latency: $(STAMP)
 	NLCTRL_CHROMIUM="$(CHROMIUM)" "$(BIN)/python" benchmarks/browser_latency.py
