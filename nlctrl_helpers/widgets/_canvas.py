@@ -37,6 +37,45 @@ from matplotlib.figure import Figure
 BACKENDS = ("auto", "ipympl", "image")
 BACKEND_ENV = "NLCTRL_PANEL_BACKEND"
 
+#: CSS class of a panel's figure widget (ipympl canvas or image)
+FIGURE_CLASS = "nlctrl-figure"
+
+# A figure has a fixed size in pixels (inches x dpi), but the notebook's width depends on
+# the screen, the zoom and the side bars: at 150 % zoom with the file browser open a
+# notebook's outputs are about 510 px wide. So a panel's figure is shown at most as wide
+# as its output area, scaled down with its aspect ratio kept (never up). ipympl draws its
+# canvas at the device's pixel ratio, so a scaled-down figure stays sharp. The selectors
+# are the class names of ipympl's front end (jupyter-matplotlib-*); were they renamed, the
+# figure would only stop shrinking (the browser test's layout check reports that).
+# Limitation: ipympl maps mouse positions in CSS pixels, so while a figure is shown
+# scaled down its toolbar's zoom rectangle lands off by that scale.
+_FIT_CSS = f"""
+.{FIGURE_CLASS}, .{FIGURE_CLASS} .jupyter-matplotlib-figure,
+.{FIGURE_CLASS} .jupyter-matplotlib-canvas-container {{ max-width: 100%; min-width: 0; }}
+.{FIGURE_CLASS} .jupyter-matplotlib-canvas-div {{
+  max-width: 100%; height: auto !important; }}
+.{FIGURE_CLASS} .jupyter-matplotlib-canvas-div canvas:first-child {{
+  position: relative !important; }}
+.{FIGURE_CLASS} canvas, img.{FIGURE_CLASS} {{ max-width: 100%; height: auto !important; }}
+"""
+
+
+def fit_to_width_style():
+    """Return a hidden widget whose style sheet shows panel figures at most page-wide.
+
+    Part of every panel (the browser applies a ``<style>`` wherever it is in the page;
+    the widget itself takes no space).
+
+    Examples
+    --------
+    >>> w = fit_to_width_style()
+    >>> w.layout.display, "max-width: 100%" in w.value
+    ('none', True)
+    """
+    import ipywidgets as widgets
+
+    return widgets.HTML(f"<style>{_FIT_CSS}</style>", layout=widgets.Layout(display="none"))
+
 
 def ipympl_available() -> bool:
     """Whether ipympl can be used (installed, and not in Colab, which lacks its front end).

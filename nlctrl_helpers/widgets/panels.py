@@ -62,7 +62,14 @@ from matplotlib.figure import Figure
 
 from nlctrl_helpers.core._validate import finite_scalar, on_grid, parameter_range
 from nlctrl_helpers.widgets._artist_state import data_problem, flatten_artists, restore, snapshot
-from nlctrl_helpers.widgets._canvas import Blitter, make_display, png_bytes, resolve_backend
+from nlctrl_helpers.widgets._canvas import (
+    FIGURE_CLASS,
+    Blitter,
+    fit_to_width_style,
+    make_display,
+    png_bytes,
+    resolve_backend,
+)
 from nlctrl_helpers.widgets._coalesce import Coalescer
 from nlctrl_helpers.widgets.plots import autoscale_if_needed
 
@@ -70,6 +77,8 @@ __all__ = ["Panel"]
 
 PANEL_CLASS = "nlctrl-panel"
 STATUS_CLASS = "nlctrl-status"
+#: horizontal space after each control (with its note) in the row of controls
+CONTROL_GAP = "3em"
 #: the panel display's ``text/plain`` line for a saved notebook reopened without its kernel
 RERUN_NOTE = "(run the cell to show the live panel)"
 
@@ -195,7 +204,32 @@ class _Guarded:
 
 
 class _FloatSlider(_Guarded, widgets.FloatSlider):
-    pass
+    def set_state(self, sync_data):
+        # The page computes its grid points in its own floating point (0.01 + 9 * 0.01 is
+        # 0.09999999999999999 there) and may send such a value back unasked: it is the
+        # grid point the kernel stores as 0.1, so it is taken as that, and no change.
+        if "value" in sync_data:
+            sync_data = {**sync_data, "value": _grid_point(self, sync_data["value"])}
+        super().set_state(sync_data)
+
+
+def _grid_point(slider, value):
+    """Return the slider's grid point ``min + k * step`` nearest ``value``.
+
+    As the kernel stores it (rounded to the decimals of ``min`` and ``step``); a value
+    that is not a finite number is passed on unchanged.
+    """
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        return value
+    if not math.isfinite(value):
+        return value
+    k = round((value - slider.min) / slider.step)
+    try:
+        return on_grid(slider.min + k * slider.step, slider.description, slider.min, slider.step)
+    except ValueError:
+        return value
 
 
 class _Checkbox(_Guarded, widgets.Checkbox):
@@ -211,7 +245,13 @@ def _make_choice(name, spec):
         return _Checkbox(value=spec, description=name, indent=False)
     if isinstance(spec, Mapping | list | tuple) and len(spec) > 0:
         options = dict(spec) if isinstance(spec, Mapping) else list(spec)
-        return _Dropdown(options=options, description=name)
+        # as wide as its longest option (the default box cuts long option names off)
+        return _Dropdown(
+            options=options,
+            description=name,
+            style={"description_width": "initial"},
+            layout=widgets.Layout(width="max-content", max_width="100%"),
+        )
     raise ValueError(
         f"choice {name!r} must be a bool (checkbox) or a non-empty list/dict of options "
         f"(dropdown), got {spec!r}"
@@ -422,7 +462,15 @@ class Panel:
             if spec is not None and (spec.unit or spec.description):
                 unit = f"[{html.escape(spec.unit)}] " if spec.unit else ""
                 note = f"{unit}<span style='color:#666'>{html.escape(spec.description)}</span>"
-            rows.append(widgets.HBox([control, widgets.HTML(note)]) if note else control)
+            # one control with its note is one unit; units side by side are CONTROL_GAP
+            # apart, more than a note is from its own readout, so each note visibly
+            # belongs to the slider before it and not to the name after it
+            unit_layout = widgets.Layout(margin=f"1px {CONTROL_GAP} 1px 0")
+            if note:
+                rows.append(widgets.HBox([control, widgets.HTML(note)], layout=unit_layout))
+            else:
+                control.layout.margin = unit_layout.margin
+                rows.append(control)
         children = []
         if title:
             children.append(widgets.HTML(f"<h4 style='margin:0.2em 0'>{title}</h4>"))
@@ -438,8 +486,8 @@ class Panel:
             self.run_button.on_click(self._on_run_click)
             self.progress_bar = widgets.IntProgress(value=0, min=0, max=100)
             children.append(widgets.HBox([self.run_button, self.progress_bar]))
-        self._display.widget.add_class("nlctrl-figure")
-        children += [self._display.widget, self.status_line]
+        self._display.widget.add_class(FIGURE_CLASS)
+        children += [fit_to_width_style(), self._display.widget, self.status_line]
         root = widgets.VBox(children)
         root.add_class(PANEL_CLASS)
         return root
@@ -661,8 +709,7 @@ class Panel:
         if isinstance(control, widgets.FloatSlider):
             value = finite_scalar(value, name, low=control.min, high=control.max)
             # the page shows only grid points: send the nearest, exactly as stored here
-            k = round((value - control.min) / control.step)
-            return on_grid(control.min + k * control.step, name, control.min, control.step)
+            return _grid_point(control, value)
         if isinstance(control, widgets.Checkbox):
             if not isinstance(value, bool):
                 raise ValueError(f"{name} must be True or False, got {value!r}")

@@ -668,3 +668,17 @@ def test_echo_guard_expires():
     now[0] = panels.ECHO_WINDOW + 1.0
     browser_sends(panel.controls["w"], 1.0)  # a user move, much later
     assert panel.values["w"] == 1.0
+
+
+def test_the_pages_own_float_for_a_grid_point_is_that_grid_point_not_a_change():
+    # the page computes 0.01 + 9 * 0.01 = 0.09999999999999999 and sends it back unasked
+    panel = Panel(
+        {"r": (0.1, 0.01, 2.0, 0.01)}, sine_setup, lambda v, line, progress=None: None,
+        live=False, backend="image",
+    )  # fmt: skip
+    status = panel.status
+    browser_sends(panel.controls["r"], 0.01 + 9 * 0.01)
+    assert panel.values["r"] == 0.1 and panel.controls["r"].value == 0.1
+    assert panel.status == status and "parameters changed" not in panel.status
+    browser_sends(panel.controls["r"], 0.01 + 36 * 0.01)  # a real move, to 0.37
+    assert panel.values["r"] == 0.37 and "parameters changed" in panel.status
