@@ -30,6 +30,7 @@ from collections.abc import Callable, Mapping, Sequence
 import numpy as np
 
 from nlctrl_helpers.widgets.panels import Panel
+from nlctrl_helpers.widgets.plots import LEGEND_OUTSIDE, legend_outside
 
 __all__ = ["lines", "panel_from"]
 
@@ -78,13 +79,20 @@ def _decorate(ax, description: Mapping, index: int) -> Callable[[], None]:
         )
     props = dict(description)
     grid, legend = props.pop("grid", None), props.pop("legend", None)
+    if isinstance(legend, str) and legend not in LEGEND_OUTSIDE:
+        raise ValueError(
+            f"axes[{index}]['legend'] must be True, a dict of ax.legend keywords, or one of "
+            f"{', '.join(map(repr, LEGEND_OUTSIDE))} (outside the axes); got {legend!r}"
+        )
     if props:
         ax.set(**props)
 
     def finish():
         if grid:
             ax.grid(True, **(GRID if grid is True else dict(grid)))
-        if legend:
+        if isinstance(legend, str):
+            legend_outside(ax, legend)
+        elif legend:
             ax.legend(**(LEGEND if legend is True else {**LEGEND, **legend}))
 
     return finish
@@ -119,8 +127,10 @@ def panel_from(
         One description per subplot, row by row: properties for ``ax.set(...)``
         (applied before ``draw``), plus ``"grid"`` (``True``: ``ax.grid(True, alpha=0.3)``,
         or a dict of ``ax.grid`` keywords) and ``"legend"`` (``True``:
-        ``ax.legend(fontsize="small")``, or a dict of ``ax.legend`` keywords, small
-        font by default), both applied after ``draw``. Default: one plain axes.
+        ``ax.legend(fontsize="small")``, a dict of ``ax.legend`` keywords, small
+        font by default, or ``"right"`` / ``"above"``: outside the axes, off the data
+        whatever the sliders do, see :func:`~nlctrl_helpers.widgets.plots.legend_outside`),
+        all applied after ``draw``. Default: one plain axes.
     subplots : dict, optional
         Keywords of ``fig.subplots`` (``nrows``, ``sharex``, ``width_ratios``,
         ``gridspec_kw``, ...); by default one row holding all ``axes``.

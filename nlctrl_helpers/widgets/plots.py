@@ -28,8 +28,10 @@ from matplotlib.lines import Line2D
 from nlctrl_helpers.core._validate import finite_array, finite_scalar
 
 __all__ = [
+    "LEGEND_OUTSIDE",
     "PhasePortrait",
     "autoscale_if_needed",
+    "legend_outside",
     "plot_phase_portrait",
     "plot_time_response",
     "update_line",
@@ -42,6 +44,56 @@ LEVEL_SET_COLOR = "tab:green"
 
 def _with_unit(label: str, unit: str | None) -> str:
     return f"{label} [{unit}]" if unit else label
+
+
+#: where :func:`legend_outside` puts a legend: beside the axes (top aligned) or above them
+LEGEND_OUTSIDE = {
+    "right": {"loc": "upper left", "bbox_to_anchor": (1.01, 1.0), "borderaxespad": 0.0},
+    "above": {"loc": "lower center", "bbox_to_anchor": (0.5, 1.01), "borderaxespad": 0.0},
+}
+
+
+def legend_outside(ax: Axes, side: str = "right", **legend_kw):
+    """Draw ``ax``'s legend outside the axes, where no data can be under it.
+
+    A legend inside the axes covers data somewhere, and in a panel the data move with
+    the sliders while the legend (part of the cached background) stays put. Outside,
+    a ``"constrained"`` layout makes room for it. ``"above"`` puts all entries in one
+    row unless ``ncols`` is given (it would collide with a title: use ``"right"`` then).
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        The axes whose labelled artists get the legend.
+    side : {"right", "above"}, optional
+        Where the legend goes.
+    **legend_kw
+        Passed to :meth:`~matplotlib.axes.Axes.legend` (small font by default).
+
+    Returns
+    -------
+    matplotlib.legend.Legend
+
+    Examples
+    --------
+    >>> fig = Figure(layout="constrained"); ax = fig.add_subplot()
+    >>> _ = ax.plot([0, 1], label="x"); _ = ax.plot([1, 0], label="y")
+    >>> legend_outside(ax, "above").get_bbox_to_anchor().y0 > ax.bbox.y1
+    True
+    >>> legend_outside(ax, "below")
+    Traceback (most recent call last):
+    ...
+    ValueError: side must be one of 'right', 'above', got 'below'
+    """
+    if side not in LEGEND_OUTSIDE:
+        raise ValueError(
+            f"side must be one of {', '.join(map(repr, LEGEND_OUTSIDE))}, got {side!r}"
+        )
+    kw = {"fontsize": "small", **LEGEND_OUTSIDE[side], **legend_kw}
+    if side == "above" and "ncols" not in kw and "ncol" not in kw:
+        handles = kw.get("handles") or ax.get_legend_handles_labels()[0]
+        kw["ncols"] = max(1, len(handles))
+    return ax.legend(**kw)
 
 
 def _new_axes(ax: Axes | None, figsize) -> tuple[Figure, Axes]:
@@ -130,7 +182,8 @@ def plot_time_response(
         ax.plot(t, row, label=_with_unit(lab, unit), **line_kwargs)[0]
         for row, lab, unit in zip(x, labels, units, strict=True)
     ]
-    ax.set_xlabel(_with_unit("t", time_unit))
+    if not _inner_of_shared_column(ax):
+        ax.set_xlabel(_with_unit("t", time_unit))
     if n == 1:
         ax.set_ylabel(_with_unit(labels[0], units[0]))
     elif len(set(units)) == 1:
@@ -143,6 +196,16 @@ def plot_time_response(
     if legend if legend is not None else n > 1:
         ax.legend(loc="best", fontsize="small")
     return fig, ax, lines
+
+
+def _inner_of_shared_column(ax: Axes) -> bool:
+    """Return whether ``ax`` shares its x axis with the subplot below it (``sharex=True``).
+
+    Then only the bottom one is labelled, as only its tick labels are shown.
+    """
+    spec = ax.get_subplotspec()
+    siblings = ax.get_shared_x_axes().get_siblings(ax)
+    return spec is not None and len(siblings) > 1 and not spec.is_last_row()
 
 
 def update_line(line: Line2D, x, y=None) -> Line2D:

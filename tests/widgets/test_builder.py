@@ -79,6 +79,23 @@ def test_axes_descriptions_are_applied_before_draw_grid_and_legend_after():
     panel.close()
 
 
+def test_legends_outside_are_off_every_axes():
+    # "right" and "above": the legend's box lies outside its axes, whatever the data
+    def draw(ax1, ax2):
+        return {**lines(ax1, ["x", "y"], T), **lines(ax2, ["e"], T)}
+
+    axes = [dict(legend="above"), dict(title="error", legend="right")]
+    panel = panel_from(PARAMS, draw, lambda v, a: None, axes=axes, backend="image")
+    panel.fig.canvas.draw()
+    ax1, ax2 = panel.fig.axes
+    above, right = ax1.get_legend().get_window_extent(), ax2.get_legend().get_window_extent()
+    assert above.y0 >= ax1.get_window_extent().y1  # above ax1, one row (x and y side by side)
+    assert above.height < 1.5 * right.height and len(ax1.get_legend().get_texts()) == 2
+    assert right.x0 >= ax2.get_window_extent().x1  # right of ax2
+    assert right.x1 <= panel.fig.bbox.x1 + 1 and above.y1 <= panel.fig.bbox.y1 + 1  # on the figure
+    panel.close()
+
+
 def test_subplots_keywords_reach_fig_subplots():
     panel = panel_from(
         PARAMS,
@@ -136,6 +153,7 @@ def test_panel_keywords_pass_through():
         (dict(axes=["xlabel"]), r"axes\[0\] must be a dict"),
         (dict(axes=[{}, {}, {}], subplots=dict(nrows=2, ncols=2)), "describes 3 subplots"),
         (dict(axes=[dict(colour="red")]), "colour"),
+        (dict(axes=[dict(legend="below")]), r"axes\[0\]\['legend'\] must be True, .* 'right'"),
     ],
 )
 def test_bad_input_names_the_argument(kwargs, message):

@@ -69,6 +69,18 @@ def test_time_response_rejects_bad_shapes(x, kwargs, match):
         plot_time_response(None, np.arange(4.0), x, **kwargs)
 
 
+def test_time_response_labels_time_once_per_shared_column():
+    t = np.linspace(0, 1, 11)
+    top, middle, bottom = Figure().subplots(3, 1, sharex=True)
+    for ax in (top, middle, bottom):
+        plot_time_response(ax, t, t, labels=["x"])
+    assert [ax.get_xlabel() for ax in (top, middle, bottom)] == ["", "", "t [s]"]
+    left, right = Figure().subplots(1, 2)  # not shared: each keeps its own label
+    for ax in (left, right):
+        plot_time_response(ax, t, t, labels=["x"])
+    assert left.get_xlabel() == right.get_xlabel() == "t [s]"
+
+
 def test_time_response_rejects_non_finite_time_and_bad_axes():
     with pytest.raises(ValueError, match="t must be finite"):
         plot_time_response(None, [0.0, np.inf], [1.0, 2.0])

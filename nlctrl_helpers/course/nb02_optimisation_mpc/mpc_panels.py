@@ -57,8 +57,11 @@ def _pendulum_lqr(q_omega: float, r: float):
 
 
 def _axes(x_label: str, x_title: str, u_title: str) -> list[dict]:
-    """Describe the axes of both panels: states (left), input (right); legends upper right."""
-    legend = {"loc": "upper right"}
+    """Describe the axes of both panels: states (left), input (right).
+
+    The legends go beside the axes: inside, the moving curves and the bounds ran under them.
+    """
+    legend = "right"
     return [
         dict(xlabel="t [s]", ylabel=x_label, title=x_title, grid=True, legend=legend),
         dict(xlabel="t [s]", ylabel="u [N m]", title=u_title, grid=True, legend=legend),

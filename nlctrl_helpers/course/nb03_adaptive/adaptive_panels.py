@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from nlctrl_helpers.widgets.builder import panel_from
-from nlctrl_helpers.widgets.plots import plot_time_response
+from nlctrl_helpers.widgets.plots import legend_outside, plot_time_response
 
 __all__ = ["mrac_panel", "scheduling_panel", "second_order_panel"]
 
@@ -40,11 +40,14 @@ def _estimates_panel(params, update, t0, outputs, estimates, ylabel, **panel_kwa
     """
 
     def draw(ax1, ax2):
-        _, _, out = plot_time_response(ax1, t0, np.zeros((len(outputs), t0.size)), outputs)
-        _, _, est = plot_time_response(ax2, t0, np.zeros((len(estimates), t0.size)), estimates)
+        zeros = np.zeros((len(outputs) + len(estimates), t0.size))
+        _, _, out = plot_time_response(ax1, t0, zeros[: len(outputs)], outputs, legend=False)
+        _, _, est = plot_time_response(ax2, t0, zeros[len(outputs) :], estimates, legend=False)
         for line in est[len(estimates) // 2 :]:
             line.set_linestyle("--")
         ax2.set_ylabel(ylabel)
+        for ax in (ax1, ax2):  # beside the axes: the oscillating outputs fill them
+            legend_outside(ax)
         return [*out, *est]
 
     return panel_from(params, draw, update, axes=[{}, {}], figsize=(8.5, 3.2), **panel_kwargs)

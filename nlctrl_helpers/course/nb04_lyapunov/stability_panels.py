@@ -52,7 +52,7 @@ from nlctrl_helpers.course.nb04_lyapunov.stability_examples import (
 )
 from nlctrl_helpers.widgets.builder import panel_from
 from nlctrl_helpers.widgets.panels import Panel
-from nlctrl_helpers.widgets.plots import plot_phase_portrait
+from nlctrl_helpers.widgets.plots import legend_outside, plot_phase_portrait
 
 __all__ = ["concepts_panel", "pendulum_panel", "cubic_panel", "region_panel", "discrete_panel"]
 
@@ -60,8 +60,7 @@ _POS_COLOR = (0.85, 0.15, 0.1, 0.35)
 _FLAT_COLOR = (0.95, 0.75, 0.1, 0.35)
 _DPI = 80
 # a phase portrait fills its axes: the legend goes above them, off the data
-_LEGEND_ABOVE = dict(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=3, fontsize="small",
-                     frameon=False, handlelength=1.5, columnspacing=1.0)  # fmt: skip
+_LEGEND_ABOVE = dict(frameon=False, handlelength=1.5, columnspacing=1.0)
 
 
 def _circle(radius: float, n: int, phase: float = 0.3) -> np.ndarray:
@@ -106,7 +105,7 @@ def _portrait(ax, system, xlim, ylim, n_traj, labels, units):
     (levels,) = ax.plot([], [], color="tab:blue", linewidth=1.0, label="V level sets")
     pos = Patch(color=_POS_COLOR, label="Vdot > 0")
     flat = Patch(color=_FLAT_COLOR, label="Vdot ~ 0 (> -0.02 |x|^2)")
-    ax.legend(handles=[levels, pos, flat], **_LEGEND_ABOVE)
+    legend_outside(ax, "above", handles=[levels, pos, flat], **_LEGEND_ABOVE)
     return {"pp": pp, "f": f, "img": img, "g": (g1, g2), "levels": levels,
             "xlim": xlim, "ylim": ylim}  # fmt: skip
 
@@ -246,7 +245,7 @@ def region_panel(backend: str = "auto") -> Panel:
         (cyc,) = ax.plot([], [], color="tab:purple", linewidth=2.0, label="basin boundary")
         (ell,) = ax.plot([], [], color="tab:green", linewidth=2.0, label="V <= c (sampled)")
         (zero,) = ax.plot([], [], ":", color="k", linewidth=1.0, label="Vdot = 0")
-        ax.legend(handles=[cyc, ell, zero], **_LEGEND_ABOVE)
+        legend_outside(ax, "above", handles=[cyc, ell, zero], **_LEGEND_ABOVE)
         return {"pp": pp, "f": f, "cyc": cyc, "ell": ell, "zero": zero,
                 "dyn": [pp.field, cyc, ell, zero, *pp.dynamic_artists]}  # fmt: skip
 

@@ -38,7 +38,7 @@ from nlctrl_helpers.widgets.panels import Panel
 __all__ = ["response_panel", "saturation_panel"]
 
 # outside the axes, on the right: the curves fill the plots, a legend inside sits on them
-_LEGEND = {"loc": "upper left", "bbox_to_anchor": (1.0, 1.0), "fontsize": "small"}
+_LEGEND = "right"
 
 
 def _parts(design):
@@ -117,7 +117,7 @@ def response_panel(
             raise ValueError(f"x0_ranges must give one (low, high) per state ({len(names)})")
         for name, value, (low, high) in zip(names, x0, x0_ranges, strict=True):
             # default step: 1/100 of the range, finer when x(0) is off that grid
-            sliders.append(Parameter(f"{name}0", float(value), low, high, description="x(0)"))
+            sliders.append(Parameter(f"{name}0", float(value), low, high, description=f"{name}(0)"))
             ic_names.append(f"{name}0")
     gain_names = [p.name for p in cl.params]
     homes = [None] * 3 if ylims is None else list(ylims)
