@@ -246,7 +246,9 @@ def as_number(answer, name: str) -> complex:
             names = ", ".join(sorted(s.name for s in value.free_symbols))
             raise Reject(
                 f"{sentence(name)} still contains the symbol(s) {names}.",
-                "A number is asked for: substitute the given values (expr.subs(...)).",
+                # not only "substitute": the formula may be the one to solve or optimise
+                "A number is asked for, not a formula: finish the working (solve it, find "
+                "its optimum, or substitute the given values with expr.subs(...)).",
             )
         try:
             value = complex(value.evalf(30))

@@ -429,6 +429,13 @@ class TestNumber:
         assert check_number(complex(-1, 2), complex(-1, 2)).passed
         assert check_number(-1 + 2 * sp.I, complex(-1, 2)).passed
 
+    def test_a_formula_for_a_number_says_to_finish_the_working(self):
+        # notebook 07 ex. 3: the student gives the decrease -gamma (2 - gamma) itself
+        gamma = sp.Symbol("gamma")
+        result = check_number(-gamma * (2 - gamma), 1.0)
+        assert not result.passed and "gamma" in result.message
+        assert "find its optimum" in result.hint and "substitute" in result.hint
+
     @pytest.mark.parametrize(
         ("answer", "message"),
         [
