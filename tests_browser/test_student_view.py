@@ -52,6 +52,9 @@ STRAY_REPRS = re.compile(
 RED, GREEN = "rgb(207, 34, 46)", "rgb(26, 127, 55)"
 
 EXERCISE = re.compile(r"^(\w+) = \.\.\.[^\n]*$", re.M)
+#: notebooks without exercises: the toolkit notebook applies the package to textbook
+#: problems and checks its results itself (every other notebook must have an exercise)
+NO_EXERCISES = {"08_toolkit"}
 
 
 @dataclass
@@ -346,6 +349,9 @@ def test_student_moves_the_sliders_and_runs_the_next_cell(opened, screenshots):
 def test_student_answers_an_exercise_wrongly_then_rightly(opened):
     nb = opened.nb
     found = _find_exercise(nb.cells())
+    if opened.stem in NO_EXERCISES:
+        assert not found, f"{opened.stem} has an exercise now: remove it from NO_EXERCISES"
+        pytest.skip(f"{opened.stem} has no exercise to answer")
     assert found, "no exercise cell (name = ... then nb.check_...(name)) found"
     cell, match, check = found
     index, source = cell["index"], cell["source"]
