@@ -65,23 +65,20 @@ my-copy: $(STAMP)
 	"$(BIN)/python" -m nlctrl_helpers my-copy --course notebooks --dest my-work
 
 # Real-browser tests: JupyterLab on a temporary copy of notebooks/, driven by Playwright
-# in the system's Chromium (Debian: apt-get install chromium). Not part of `make test`.
-# Per notebook: Run All, errors/reprs, panels page == kernel == defaults, screenshots at
-# 100 %, 150 % and 1366x768 with layout checks, a scripted student. NB=05 picks notebooks.
+# in the system's Chromium (Debian: apt-get install chromium). Not part of `make test`;
+# CI runs it (.ci/run). What a student sees, strictly, per notebook: after Run All no errors
+# or stray reprs and page = kernel = documented defaults for every panel; layout at 100 %,
+# 150 % and 1366x768 (screenshots in build/browser/); a scripted walkthrough (sliders, the
+# next cell, an exercise answered wrongly then rightly). Plus the page checks' own test.
+# NB=05 (or NB=notebooks/05_backstepping.ipynb) picks one notebook.
 test-browser: $(STAMP)
 	@[ -x "$(CHROMIUM)" ] || { echo "Chromium not found at $(CHROMIUM) (Debian: apt-get install chromium; or set CHROMIUM=...)"; exit 1; }
 	NLCTRL_CHROMIUM="$(CHROMIUM)" "$(BIN)/pytest" -q -p no:cacheprovider \
-	  tests_browser/test_notebooks_in_browser.py tests_browser/test_page_checks.py \
+	  tests_browser/test_student_view.py tests_browser/test_page_checks.py \
 	  $(if $(filter-out notebooks,$(NB)),-k "$(NB_K) or page_checks")
 
-# What a student sees, strictly: after Run All page = kernel = documented defaults for every
-# panel, no errors or stray reprs, layout at 100 %, 150 % and 1366x768, and a scripted
-# walkthrough (sliders, next cell, an exercise answered wrongly then rightly). Issue 17 is
-# open: this suite still fails on the defects its report lists, so CI does not run it yet.
-test-student-view: $(STAMP)
-	@[ -x "$(CHROMIUM)" ] || { echo "Chromium not found at $(CHROMIUM) (Debian: apt-get install chromium; or set CHROMIUM=...)"; exit 1; }
-	NLCTRL_CHROMIUM="$(CHROMIUM)" "$(BIN)/pytest" -q -p no:cacheprovider tests_browser/test_student_view.py \
-	  $(if $(filter-out notebooks,$(NB)),-k "$(NB_K)")
+# the former name of the strict suite, which is now test-browser itself
+test-student-view: test-browser
 
 browser-latency: $(STAMP)
 	NLCTRL_CHROMIUM="$(CHROMIUM)" "$(BIN)/python" benchmarks/browser_latency.py
