@@ -78,7 +78,10 @@ def legend_outside(ax: Axes, side: str = "right", **legend_kw):
     --------
     >>> fig = Figure(layout="constrained"); ax = fig.add_subplot()
     >>> _ = ax.plot([0, 1], label="x"); _ = ax.plot([1, 0], label="y")
-    >>> legend_outside(ax, "above").get_bbox_to_anchor().y0 > ax.bbox.y1
+    >>> leg = legend_outside(ax, "above"); fig.draw_without_rendering()
+    >>> [t.get_text() for t in leg.get_texts()]
+    ['x', 'y']
+    >>> bool(leg.get_window_extent().y0 >= ax.get_window_extent().y1)  # above the axes
     True
     >>> legend_outside(ax, "below")
     Traceback (most recent call last):
