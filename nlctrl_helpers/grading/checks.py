@@ -156,6 +156,11 @@ class CheckResult:
 
     def _repr_html_(self) -> str:
         symbol, label, border, background, colour = _STYLES[self._status]
+        message = self.message
+        lead = "You have not answered yet: "
+        if self._status == "unanswered" and message.startswith(lead):
+            # the label already says it: "Not answered yet: Replace the `...` ..."
+            message = message[len(lead)].upper() + message[len(lead) + 1 :]
         hint = (
             f'<div style="margin-top:0.3em"><strong>Hint:</strong> {html.escape(self.hint)}</div>'
             if self.hint
@@ -165,7 +170,7 @@ class CheckResult:
             f'<div role="status" style="border-left:6px solid {border}; background:{background}; '
             f'color:{colour}; padding:0.5em 0.8em; margin:0.3em 0; border-radius:3px">'
             f'<span aria-hidden="true" style="font-weight:bold; margin-right:0.3em">{symbol}</span>'
-            f"<strong>{label}:</strong> {html.escape(self.message)}{hint}</div>"
+            f"<strong>{label}:</strong> {html.escape(message)}{hint}</div>"
         )
 
 

@@ -116,6 +116,10 @@ def test_placeholder_is_not_answered_yet(kind, placeholder):
     assert result.answered is False
     assert result.message.startswith("You have not answered yet")
     assert ("`...`" if placeholder is ... else "`None`") in result.message
+    # the blue box says "not answered" once: its label, then what to do
+    shown = result._repr_html_()
+    assert shown.lower().count("not answered yet") == 1
+    assert "<strong>Not answered yet:</strong> Replace the `" in shown.replace("&#x27;", "'")
 
 
 @pytest.mark.parametrize("kind", FACTORIES)
