@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from nlctrl_helpers.core.live import live_simulate
 from nlctrl_helpers.widgets.builder import panel_from
 from nlctrl_helpers.widgets.plots import plot_time_response
 
@@ -252,93 +253,7 @@ def _second_order_simulation(law, reference, params, horizon):
     x0 = (
         initial_state(system, p0=params["gamma"]) if law in _LAWS[2:] else np.zeros(system.n_states)
     )
-    return _live_run(system, x0, horizon, params, n_points=601, escape_norm=1e3)
-
-
-def _live_run(system, x0, horizon, params, *, n_points, escape_norm, rtol=1e-6, atol=1e-9):
-    """One run for a live panel, with LSODA (scipy's ``odeint``: stepped in Fortran).
-
-    It replaces :func:`~nlctrl_helpers.core.simulation.simulate`'s Python-level DOP853 steps
-    here: a slider update must stay under 50 ms at every position, and at high adaptation gains
-    DOP853 took 5 000 steps (12 evaluations each, stepped from Python: 0.3-2.7 s); LSODA's
-    Adams steps need about one evaluation each, stepped in Fortran (10-40 ms). Same
-    tolerances, and the same escape rule as ``simulate``: a state past ``escape_norm`` in the
-    max-abs norm ends the run (the escape time is located on a fine grid, to 1/100 of an
-    output interval). Returns a
-    :class:`~nlctrl_helpers.core.simulation.Trajectory` (status ``ok``, ``escaped``, or
-    ``error`` with LSODA's message).
-
-    Examples
-    --------
-    >>> from nlctrl_helpers.course.nb03_adaptive.mit_rule import mit_rule_system
-    >>> tr = _live_run(mit_rule_system("sine"), np.zeros(8), 60.0, {"gamma": 40.0, "A": 3.0},
-    ...                n_points=601, escape_norm=1e3)
-    >>> tr.status, 0 < tr.t_escape < 60
-    ('escaped', True)
-    """
-    import time
-    import warnings
-
-    from scipy.integrate import ODEintWarning, odeint
-
-    from nlctrl_helpers.core.simulation import Trajectory
-
-    start = time.perf_counter()
-    pvals = system.resolve_params(params)
-    g = system.numeric_rhs().bind(None, pvals)
-    n = system.n_states
-
-    def rhs(t, x):
-        # past the bound the run has escaped: let it grow like e^t (no overflow, and a
-        # field pointing outwards on both sides, so the solver crosses the bound cleanly)
-        return x.copy() if np.abs(x).max() > escape_norm else g(t, x)
-
-    def solve(x_start, times):
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", ODEintWarning)
-            x, info = odeint(
-                rhs, x_start, times, tfirst=True, rtol=rtol, atol=atol, full_output=True,
-                mxstep=20_000,
-            )  # fmt: skip
-        return x.T, info
-
-    t = np.linspace(0.0, float(horizon), n_points)
-    x, info = solve(np.asarray(x0, float), t)
-    done = info["message"] == "Integration successful."
-    # rows past a failure are not filled: reached = 1 + rows whose output time was reached
-    reached = t.size if done else 1 + int(np.argmin(info["tcur"] >= t[1:]))
-    nfev, nsteps = int(info["nfe"][reached - 2]), int(info["nst"][reached - 2])
-    out = ~(np.abs(x) <= escape_norm).all(axis=0)  # past the bound, or not finite
-    out[reached:] = True
-    first = int(np.argmax(out)) if out.any() else t.size
-    status, message, t_escape = "ok", "reached the final time", None
-    if first < t.size and (first < reached or done):
-        # escaped between t[first - 1] and t[first]: find where, on a fine grid
-        first = max(first, 1)
-        fine = np.linspace(t[first - 1], t[first], 101)
-        xf, info_f = solve(x[:, first - 1], fine)
-        nfev += int(info_f["nfe"][-1])
-        k = int(np.argmax(~(np.abs(xf) <= escape_norm).all(axis=0)))
-        t_escape = float(fine[max(k, 1)])
-        status = "escaped"
-        message = f"the state escaped at t={t_escape:.6g} (norm past {escape_norm:g})"
-        keep = t < t_escape
-        t, x = np.append(t[keep], t_escape), np.hstack([x[:, keep], np.full((n, 1), np.nan)])
-    elif not done:
-        status, message = "error", f"LSODA stopped after t={t[reached - 1]:.6g}: {info['message']}"
-        t, x = t[:reached], x[:, :reached]
-    names = list(system.outputs)
-    outputs = {}
-    if names:
-        with np.errstate(invalid="ignore", over="ignore"):
-            vals = system.numeric_outputs().flat(t, *x, *pvals)
-        outputs = {k: np.broadcast_to(np.asarray(v, float), t.shape).copy()
-                   for k, v in zip(names, vals, strict=True)}  # fmt: skip
-    return Trajectory(
-        t=t, x=x, state_names=system.state_names, outputs=outputs, status=status,
-        message=message, t_escape=t_escape, nfev=nfev, nsteps=nsteps,
-        wall_time=time.perf_counter() - start, method="LSODA",
-    )  # fmt: skip
+    return live_simulate(system, x0, horizon, params, n_points=601, escape_norm=1e3)
 
 
 def second_order_panel(**panel_kwargs):

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from nlctrl_helpers.core._validate import finite_array, finite_scalar, positive
+from nlctrl_helpers.core.live import live_simulate
 from nlctrl_helpers.core.simulation import Trajectory, simulate, simulate_batch
 from nlctrl_helpers.core.systems import SymbolicSystem
 
@@ -155,6 +156,7 @@ def limit_cycle(
     t_settle: float = 30.0,
     t_window: float = 30.0,
     n_points: int = 6001,
+    fast: bool = False,
 ) -> np.ndarray:
     """Return one period of the attracting periodic orbit reached from ``x0``.
 
@@ -173,6 +175,9 @@ def limit_cycle(
         Settling time, and the window searched for a period.
     n_points : int, optional
         Output samples of the simulation.
+    fast : bool, optional
+        Integrate with :func:`~nlctrl_helpers.core.live.live_simulate` (LSODA stepped in
+        Fortran, same tolerance: 5-10x faster, for live panels) instead of ``simulate``.
 
     Returns
     -------
@@ -193,7 +198,11 @@ def limit_cycle(
     """
     t_settle = positive(t_settle, "t_settle")
     t_window = positive(t_window, "t_window")
-    tr = simulate(system, x0, t_settle + t_window, params, n_points=n_points)
+    if fast:
+        tr = live_simulate(system, x0, t_settle + t_window, params, n_points=n_points,
+                           rtol=1e-8, atol=1e-10)  # fmt: skip
+    else:
+        tr = simulate(system, x0, t_settle + t_window, params, n_points=n_points)
     if not tr.ok:
         raise RuntimeError(f"limit_cycle: simulation ended with {tr.status}: {tr.message}")
     x = tr.x[:, tr.t >= t_settle]

@@ -26,6 +26,8 @@ Examples
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import sympy as sp
 from matplotlib.patches import Patch
@@ -238,6 +240,17 @@ def region_panel(backend: str = "auto") -> Panel:
     X0 = _circle(2.6, 8, phase=0.2)
     lim = (-3.5, 3.5)
 
+    @functools.lru_cache(maxsize=64)
+    def by_mu(mu):
+        """Compute what depends on mu only (q moves the ellipse): cycle, trajectories."""
+        params = {"mu": mu}
+        settle = min(60.0, 12.0 / mu)  # the cycle attracts at a rate ~ mu
+        cyc = limit_cycle(cycle_system, [2.0, 0.0], params, t_settle=settle, t_window=20.0,
+                          n_points=int(40 * (settle + 20.0)), fast=True)  # fmt: skip
+        tr = simulate_batch(system, X0, 10.0, params, method="RK45", rtol=1e-4, atol=1e-7,
+                            escape_norm=10.0, n_points=200)  # fmt: skip
+        return cyc, tr
+
     def draw(ax):
         f = system.numeric_rhs()
         pp = plot_phase_portrait(lambda X: f(0.0, X, None, system.param_defaults), lim, lim,
@@ -266,12 +279,8 @@ def region_panel(backend: str = "auto") -> Panel:
             return (2 * np.einsum("im,ij,jm->m", X, P, F)).reshape(g1.shape)
 
         art["zero"].set_data(*level_set_lines(vdot, lim, lim, [0.0], n_grid=121))
-        settle = min(60.0, 12.0 / mu)  # the cycle attracts at a rate ~ mu
-        cyc = limit_cycle(cycle_system, [2.0, 0.0], params, t_settle=settle, t_window=20.0,
-                          n_points=int(40 * (settle + 20.0)))  # fmt: skip
+        cyc, tr = by_mu(mu)
         art["cyc"].set_data(*cyc)
-        tr = simulate_batch(system, X0, 10.0, params, method="RK45", rtol=1e-4, atol=1e-7,
-                            escape_norm=10.0, n_points=200)  # fmt: skip
         art["pp"].set_trajectories(tr.x, tr.escaped)
         return f"c = {est.c:.3g} (sampled estimate, limited by {est.limited_by})"
 
