@@ -15,8 +15,8 @@ CHROMIUM ?= /usr/bin/chromium
 NB     ?= notebooks
 PORT   ?= 8888
 # Notebook runs (tests/notebooks: Run All in a real kernel, then questions to that kernel):
-# two workers, one notebook module per worker at a time.
-NB_ARGS ?= -n 2 --dist loadfile
+# two workers; every test of one notebook on one worker (conftest: one xdist group each).
+NB_ARGS ?= -n 2 --dist loadgroup
 # JupyterLab refuses to run as root (containers, CI) unless told it may
 ROOT_FLAG := $(shell [ "$$(id -u)" = 0 ] && echo --allow-root)
 

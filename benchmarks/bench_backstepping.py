@@ -2,13 +2,16 @@
 
 Run:  .venv/bin/python benchmarks/bench_backstepping.py
 
-Prints numbers only (no assertions): RHS evaluations, steps and errors of each
-solver on the notes' figure-7 run, and the time of a panel update that blits
-(the axes keep their limits) and of one that forces a full redraw.
+Prints RHS evaluations, steps and errors of each solver on the notes' figure-7 run, and
+the time of panel updates that blit (the axes keep their limits) and of one that forces a
+full redraw. **Target:** every ``set()`` <= 50 ms (a slider update anywhere in the course).
+Ends with one ``ok:``/``OVER:`` line (the slowest update); exits 1 when an update failed,
+2 when the target is missed.
 """
 
 from __future__ import annotations
 
+import sys
 import time
 
 import numpy as np
@@ -22,8 +25,10 @@ from nlctrl_helpers.course.nb05_backstepping.backstepping import (
 from nlctrl_helpers.course.nb05_backstepping.backstepping_panels import response_panel
 from nlctrl_helpers.course.nb05_backstepping.ode_checks import compare_solvers
 
+TARGET_MS = 50.0
 
-def main():
+
+def main() -> int:
     design = toy_design()
     closed = design.closed_loop()
     t = np.linspace(0.0, NOTES_T_FINAL, 201)
@@ -35,9 +40,15 @@ def main():
     start = time.perf_counter()
     panel = response_panel(design, x0_ranges=[(-2.5, 2.5), (-15.0, 15.0)], backend="image")
     print(f"\npanel creation: {1e3 * (time.perf_counter() - start):.0f} ms")
+    worst, failed = (0.0, ""), []
     for k1 in (4.9, 4.8, 4.7, 0.5, 5.0):
         start = time.perf_counter()
         panel.set(k1=k1)
+        elapsed = 1e3 * (time.perf_counter() - start)
+        if not panel.ok:
+            failed.append(f"set(k1={k1}): {panel.status}")
+            continue
+        worst = max(worst, (elapsed, f"set(k1={k1})"))
         timing = panel.last_timing
         print(
             f"set(k1={k1}): {1e3 * (time.perf_counter() - start):5.0f} ms "
@@ -45,7 +56,16 @@ def main():
             f"{'full redraw' if timing['full'] else 'blit'})"
         )
     panel.close()
+    for f in failed:
+        print("NOT MEASURED:", f)
+    if failed:
+        print(f"OVER: {len(failed)} update(s) failed; slowest measured {worst[0]:.0f} ms")
+        return 1
+    verdict = "ok" if worst[0] <= TARGET_MS else "OVER"
+    print(f"{verdict}: slowest panel update {worst[0]:.0f} ms ({worst[1]}), "
+          f"target {TARGET_MS:.0f} ms")  # fmt: skip
+    return 0 if verdict == "ok" else 2
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

@@ -3,10 +3,13 @@
 Run with ``.venv/bin/python benchmarks/bench_lyapunov.py [--repeat N]``. Prints the
 median and 90th-percentile milliseconds of each call. The child-process start of
 ``bounded_simplify`` is the fixed cost of every time-bounded check (a few ms with
-``fork``); the rest is sympy and the numeric sampling.
+``fork``); the rest is sympy and the numeric sampling. **Target:** each call's median
+<= 500 ms (a notebook cell that runs one check answers within half a second). Ends with one
+``ok:``/``OVER:`` line (the slowest median); exits 1 when a call raised, 2 when over target.
 """
 
 import argparse
+import sys
 import time
 
 import numpy as np
@@ -21,18 +24,27 @@ from nlctrl_helpers.core.lyapunov import (
 )
 from nlctrl_helpers.core.symbolic import bounded_simplify, check_identity
 
+TARGET_MS = 500.0
+RESULTS: list = []  # (median ms, label), or (None, label: error)
+
 
 def timed(label, func, repeat):
     samples = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        func()
-        samples.append(1e3 * (time.perf_counter() - t0))
+    try:
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            func()
+            samples.append(1e3 * (time.perf_counter() - t0))
+    except Exception as exc:  # noqa: BLE001 - reported; the exit status says so
+        RESULTS.append((None, f"{label}: {type(exc).__name__}: {exc}"))
+        print(f"{label:<58s} NOT MEASURED ({type(exc).__name__}: {exc})")
+        return
     med, p90 = np.median(samples), np.percentile(samples, 90)
+    RESULTS.append((float(med), label))
     print(f"{label:<58s} median {med:8.1f} ms   p90 {p90:8.1f} ms")
 
 
-def main():
+def main() -> int:
     parser = argparse.ArgumentParser()
     parser.add_argument("--repeat", type=int, default=10)
     repeat = parser.parse_args().repeat
@@ -76,7 +88,17 @@ def main():
         lambda: decrease_region_estimate(pend, P),
         repeat,
     )
+    failed = [label for med, label in RESULTS if med is None]
+    measured = [(med, label) for med, label in RESULTS if med is not None]
+    worst = max(measured, default=(0.0, "nothing"))
+    if failed:
+        print(f"OVER: {len(failed)} call(s) not measured ({failed[0]}); slowest measured "
+              f"{worst[0]:.0f} ms")  # fmt: skip
+        return 1
+    verdict = "ok" if worst[0] <= TARGET_MS else "OVER"
+    print(f"{verdict}: slowest median {worst[0]:.0f} ms ({worst[1]}), target {TARGET_MS:.0f} ms")
+    return 0 if verdict == "ok" else 2
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

@@ -5,12 +5,15 @@ Run:  .venv/bin/python benchmarks/bench_panel.py [--repeat N]
 The figure is the typical course panel: two axes (time response of a 2-state
 system, and its phase plane), a simulation over 5 s, 501 output points. Only the
 kernel side is timed; the browser's decoding and painting are not included.
+Ends with one ``ok:``/``OVER:`` line (ipympl with the front end connected, target median
+<= 25 ms); exits 1 when that row could not be measured (no ipympl), 2 when over target.
 """
 
 from __future__ import annotations
 
 import argparse
 import platform
+import sys
 import time
 
 import matplotlib
@@ -110,7 +113,7 @@ def sweep(i):
     return {"k": 0.5 + 3.0 * ((i * 0.37) % 1.0), "d": 0.2 + 1.5 * ((i * 0.61) % 1.0)}
 
 
-def main(repeat: int) -> None:
+def main(repeat: int) -> int:
     sims = [s for s in (nlctrl_simulator(), scipy_simulator()) if s is not None]
     rows = []
 
@@ -194,9 +197,17 @@ def main(repeat: int) -> None:
         print(f"{label:36s}{cells}  {ok}")
     print(f"\ntarget: total median <= {TARGET_MS:.0f} ms per update (wall clock); 'total CPU' is")
     print("the process CPU time, less distorted when other jobs share the machine")
+    target = [cols for label, *cols in e2e if label == "ipympl, front end connected"]
+    if not target:
+        print("OVER: the target row (ipympl, front end connected) was not measured: no ipympl")
+        return 1
+    med = target[0][2][0]
+    verdict = "ok" if med <= TARGET_MS else "OVER"
+    print(f"{verdict}: ipympl connected, total median {med:.1f} ms, target {TARGET_MS:.0f} ms")
+    return 0 if verdict == "ok" else 2
 
 
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=60, help="samples per measurement")
-    main(parser.parse_args().repeat)
+    sys.exit(main(parser.parse_args().repeat))

@@ -1,8 +1,12 @@
 """Timings of the visual-servoing helpers (notebook 07): simulation steps and panel updates.
 
 Run: .venv/bin/python benchmarks/bench_servoing.py
+
+**Target:** every panel update (update callback + draw) <= 50 ms. Ends with one
+``ok:``/``OVER:`` line (the slowest update); exits 1 when an update failed, 2 when over target.
 """
 
+import sys
 import time
 
 import numpy as np
@@ -25,7 +29,10 @@ def best_of(fn, repeat=5):
     return min(times)
 
 
-def main():
+TARGET_MS = 50.0
+
+
+def main() -> int:
     P = target_points(4)
     for rule in ("fixed", "lookahead"):
         dt = best_of(lambda r=rule: simulate_servo(P, initial_pose(0.5), n_steps=60, gamma_rule=r))
@@ -37,12 +44,18 @@ def main():
         (servo_panel, [{"gamma": 1.0}, {"pose_error": 1.0}, {"rule": "lookahead"}]),
         (robustness_panel, [{"gamma": 1.0}, {"noise": 0.01}, {"range_scale": 1.5}]),
     ]
+    worst, failed = (0.0, ""), []
     for make, changes in cases:
         panel = make(backend="image")
         updates, draws = [], []
         for _ in range(3):
             for change in changes:
                 panel.set(**change)
+                if not panel.ok:
+                    failed.append(f"{make.__name__}.set({change}): {panel.status}")
+                    continue
+                total = 1e3 * (panel.last_timing["update"] + panel.last_timing["draw"])
+                worst = max(worst, (total, f"{make.__name__}.set({change})"))
                 updates.append(panel.last_timing["update"])
                 draws.append(panel.last_timing["draw"])
         print(
@@ -50,7 +63,15 @@ def main():
             f"draw median {1e3 * np.median(draws):5.1f} ms, full draws {panel.full_draws}"
         )
         panel.close()
+    for f in failed:
+        print("NOT MEASURED:", f)
+    if failed:
+        print(f"OVER: {len(failed)} update(s) failed; slowest measured {worst[0]:.0f} ms")
+        return 1
+    verdict = "ok" if worst[0] <= TARGET_MS else "OVER"
+    print(f"{verdict}: slowest update {worst[0]:.0f} ms ({worst[1]}), target {TARGET_MS:.0f} ms")
+    return 0 if verdict == "ok" else 2
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

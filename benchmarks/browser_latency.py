@@ -1,13 +1,26 @@
-"""Slider-to-repaint latency of each notebook's main panel, in headless Chromium.
+"""Slider-to-repaint latency of every panel of every notebook, as a ratio to the round-trip floor.
 
-Run: ``make browser-latency`` (or ``.venv/bin/python benchmarks/browser_latency.py``).
-For every course notebook: open it in JupyterLab, Run All, then press the arrow keys
-on the main panel's first slider ``REPEATS`` times, each time measuring in the page
-the milliseconds from the keydown event to the first animation frame in which the
-figure's pixels differ. Prints a table of median and max per notebook.
-Target: median <= 120 ms.
+Run: ``make browser-latency`` (or ``.venv/bin/python benchmarks/browser_latency.py [--repeats N]
+[notebook ...]``). JupyterLab serves a temporary copy of the notebooks (``tests_browser/
+labdriver.py``) to headless Chromium. At each device scale factor (1, then 2: a HiDPI
+screen, 4x the pixels), first the *floor* is measured: a widget whose callback only changes a
+label, the cheapest kernel round trip a panel can approach. Then each course notebook is
+opened, Run All, and every panel on the page (found in the page, in document order) gets
+``N`` arrow-key presses on its first slider (a panel with a Run button: a key, then the time
+from the click on Run); each sample is the milliseconds from the keydown to the first
+animation frame in which the figure's pixels differ.
+
+Prints per panel median and 95th percentile, and each as a ratio to that scale factor's
+floor median. Targets: median <= 1.3x floor, p95 <= 2x floor. Ends with one ``ok:``/``OVER:``
+line naming the worst ratio. Exits 1 when anything could not be measured (a notebook's Run
+All failed, a panel never repainted), 2 when a target is missed.
 """
 
+from __future__ import annotations
+
+import argparse
+import json
+import os
 import pathlib
 import statistics
 import sys
@@ -15,49 +28,158 @@ import time
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "tests_browser"))
 
-from labdriver import ROOT, LabServer, NotebookPage, launch_browser  # noqa: E402
+from labdriver import ROOT, LabServer, NotebookPage, chromium  # noqa: E402
 
-REPEATS = 15
+MEDIAN_RATIO = 1.3
+P95_RATIO = 2.0
+FLOOR_NOTEBOOK = "zz_latency_floor.ipynb"
+FLOOR_CODE = """import ipywidgets as W
+slider = W.FloatSlider(value=1.0, min=0.0, max=2.0, step=0.1, description="a")
+label = W.HTML("a = 1.0")
+slider.observe(lambda change: setattr(label, "value", f"a = {change['new']:.1f}"), "value")
+slider.add_class("nlctrl-slider")
+label.add_class("nlctrl-figure")
+box = W.VBox([slider, label])
+box.add_class("nlctrl-panel")
+box"""
 
 
-def main(names=None):
-    from playwright.sync_api import sync_playwright
+def write_floor_notebook(folder: pathlib.Path) -> None:
+    import nbformat
 
-    names = names or sorted(p.name for p in (ROOT / "notebooks").glob("*.ipynb"))
-    rows = []
-    with LabServer() as lab, sync_playwright() as p:
-        browser = launch_browser(p)
-        for name in names:
-            page = browser.new_context(viewport={"width": 1400, "height": 1000}).new_page()
-            nb = NotebookPage(page, lab, name).open()
-            state = nb.run_all()
-            if state["errors"]:
-                rows.append((name, None, None, "run-all failed"))
-                nb.shutdown()
+    nb = nbformat.v4.new_notebook()
+    nb.cells.append(nbformat.v4.new_code_cell(FLOOR_CODE))
+    nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3"}
+    nbformat.write(nb, folder / FLOOR_NOTEBOOK)
+
+
+def p95(xs) -> float:
+    xs = sorted(xs)
+    return xs[min(len(xs) - 1, round(0.95 * (len(xs) - 1)))]
+
+
+def sample_panel(nb: NotebookPage, panel, repeats: int) -> list[float]:
+    """``repeats`` latencies on the panel's first slider that repaints (empty: none did)."""
+    n_sliders = panel.locator(".nlctrl-slider .noUi-handle").count()
+    for index in range(n_sliders):
+        samples, misses = [], 0
+        for i in range(repeats):
+            key = "ArrowRight" if (i // 2) % 2 == 0 else "ArrowLeft"
+            lat = nb.measure_latency(panel, key, index, timeout=5.0)
+            if lat is None:  # at the end of its range, or no visible change: other way once
+                other = "ArrowLeft" if key == "ArrowRight" else "ArrowRight"
+                lat = nb.measure_latency(panel, other, index, timeout=5.0)
+            if lat is None:
+                misses += 1
+                if misses >= 2 and not samples:
+                    break  # this slider does not repaint the figure: try the next one
                 continue
-            panel = nb.panel(0)
-            samples = []
-            for i in range(REPEATS):
-                key = "ArrowRight" if (i // 2) % 2 == 0 else "ArrowLeft"
-                lat = nb.measure_latency(panel, key)
-                if lat is not None:
-                    samples.append(lat)
-                time.sleep(0.15)
-            nb.shutdown()
-            page.context.close()
-            if samples:
-                rows.append((name, statistics.median(samples), max(samples), f"{len(samples)}"))
-            else:
-                rows.append((name, None, None, "no repaint seen"))
-        browser.close()
-    print(f"{'notebook':34s} {'median':>9s} {'max':>9s}  samples")
-    for name, med, worst, note in rows:
-        if med is None:
-            print(f"{name:34s} {'-':>9s} {'-':>9s}  {note}")
-        else:
-            print(f"{name:34s} {med:7.0f}ms {worst:7.0f}ms  {note}")
-    return rows
+            samples.append(lat)
+            time.sleep(0.15)
+        if samples:
+            return samples
+    return []
+
+
+def measure_notebook(browser, lab, name: str, scale: int, repeats: int) -> tuple[list, list]:
+    """Rows ``(label, samples)`` for every panel of ``name``, and problems."""
+    context = browser.new_context(
+        viewport={"width": 1400, "height": 1000}, device_scale_factor=scale
+    )
+    page = context.new_page()
+    rows, problems = [], []
+    try:
+        nb = NotebookPage(page, lab, name).open()
+        state = nb.run_all(timeout=240)
+        if state["errors"]:
+            problems.append(f"{name} x{scale}: Run All failed: {state['errors'][0][:200]}")
+            return rows, problems
+        n_panels = page.locator(".nlctrl-panel").count()
+        if n_panels == 0:
+            problems.append(f"{name} x{scale}: no panel found on the page")
+        for i in range(n_panels):
+            panel = nb.panel(i)
+            samples = sample_panel(nb, panel, repeats)
+            label = f"{name[:2]} panel {i}"
+            if name == FLOOR_NOTEBOOK:
+                label = "floor (label only)"
+            if not samples:
+                problems.append(f"{label} x{scale}: no repaint seen on any slider")
+            rows.append((label, samples))
+        nb.shutdown()
+    except Exception as exc:  # noqa: BLE001 - reported; the exit status says so
+        problems.append(f"{name} x{scale}: {type(exc).__name__}: {str(exc).splitlines()[0][:200]}")
+    finally:
+        context.close()
+    return rows, problems
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("notebooks", nargs="*", help="notebook names (default: all)")
+    parser.add_argument("--repeats", type=int, default=15, help="samples per panel")
+    parser.add_argument("--scales", default="1,2", help="device scale factors")
+    parser.add_argument("--json", help="write every sample to this file")
+    args = parser.parse_args(argv)
+    names = sorted(p.name for p in (ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))
+    if args.notebooks:
+        names = [n for n in names if any(a in n for a in args.notebooks)]
+    scales = [int(s) for s in args.scales.split(",")]
+    problems, table, worst = [], [], (0.0, "nothing measured")
+    print(f"browser latency: load average {os.getloadavg()[0]:.2f} at start, "
+          f"{args.repeats} samples per panel")  # fmt: skip
+    with LabServer() as lab, chromium() as browser:
+        write_floor_notebook(lab.tmp / "notebooks")
+        for scale in scales:
+            rows, probs = measure_notebook(browser, lab, FLOOR_NOTEBOOK, scale, args.repeats)
+            problems += probs
+            floor = statistics.median(rows[0][1]) if rows and rows[0][1] else None
+            if floor is None:
+                problems.append(f"floor x{scale}: not measured; no ratio can be given")
+            print(f"\ndevice scale factor {scale}: floor median "
+                  + (f"{floor:.0f} ms" if floor else "-"))  # fmt: skip
+            print(f"{'panel':28s} {'median':>8s} {'p95':>8s} {'med/floor':>10s} "
+                  f"{'p95/floor':>10s}  n")  # fmt: skip
+            for name in [None, *names]:
+                if name is None:
+                    nb_rows = rows  # the floor's own row first
+                else:
+                    nb_rows, probs = measure_notebook(browser, lab, name, scale, args.repeats)
+                    problems += probs
+                for label, samples in nb_rows:
+                    if not samples:
+                        print(f"{label:28s} {'-':>8s} {'-':>8s}  not measured")
+                        continue
+                    med, q95 = statistics.median(samples), p95(samples)
+                    table.append({"scale": scale, "panel": label, "samples": samples})
+                    if floor is None:
+                        print(f"{label:28s} {med:6.0f}ms {q95:6.0f}ms")
+                        continue
+                    r_med, r_95 = med / floor, q95 / floor
+                    print(f"{label:28s} {med:6.0f}ms {q95:6.0f}ms {r_med:9.2f}x {r_95:9.2f}x"
+                          f"  {len(samples)}")  # fmt: skip
+                    if label.startswith("floor"):
+                        continue
+                    for ratio, target, what in ((r_med, MEDIAN_RATIO, "median"),
+                                                (r_95, P95_RATIO, "p95")):  # fmt: skip
+                        if ratio / target > worst[0]:
+                            worst = (ratio / target, f"{label} x{scale} {what} {ratio:.2f}x "
+                                     f"floor (target {target}x)")  # fmt: skip
+    if args.json:
+        pathlib.Path(args.json).write_text(json.dumps(table, indent=1))
+    for p in problems:
+        print("NOT MEASURED:", p)
+    print(f"load average at the end: {os.getloadavg()[0]:.2f}")
+    if problems:
+        print(f"OVER: {len(problems)} notebook(s)/panel(s) not measured; worst measured: "
+              f"{worst[1]}")  # fmt: skip
+        return 1
+    if worst[0] > 1.0:
+        print(f"OVER: worst {worst[1]}")
+        return 2
+    print(f"ok: every panel within target; worst {worst[1]}")
+    return 0
 
 
 if __name__ == "__main__":
-    main(sys.argv[1:] or None)
+    sys.exit(main())

@@ -226,17 +226,20 @@ _JS_FINGERPRINT = """(el) => {
   const img = el.querySelector('img');
   if (img) { const s = img.src; let h = 0;
     for (let i = 0; i < s.length; i += 7) h = (h * 31 + s.charCodeAt(i)) | 0; return 'i' + h; }
-  return 'none';
+  return 't' + el.innerText;  // no figure: the text shown (the latency floor's label)
 }"""
 
-# measure one slider-to-repaint latency: arm a frame loop, then the caller presses a key
+# measure one input-to-repaint latency: arm a frame loop, then the caller presses a key on
+# a slider (or clicks the panel's Run button); t0 is that keydown (or pointerdown)
 _JS_ARM = """(el) => {
   const fp = __FINGERPRINT__;
   const start = fp(el);
   window.__nlctrl_lat = {t0: null, t1: null};
-  const handle = el.closest('.nlctrl-panel').querySelector('.nlctrl-slider .noUi-handle');
-  handle.addEventListener('keydown', () => { window.__nlctrl_lat.t0 = performance.now(); },
-                          {once: true, capture: true});
+  const mark = () => { if (window.__nlctrl_lat.t0 === null)
+                         window.__nlctrl_lat.t0 = performance.now(); };
+  const panel = el.closest('.nlctrl-panel');
+  panel.addEventListener('keydown', mark, {once: true, capture: true});
+  panel.addEventListener('pointerdown', mark, {once: true, capture: true});
   const loop = () => {
     if (window.__nlctrl_lat.t0 !== null && fp(el) !== start) {
       window.__nlctrl_lat.t1 = performance.now(); return; }
@@ -344,11 +347,25 @@ class NotebookPage:
         self.page.mouse.move(x + dx, y, steps=4)
         self.page.mouse.up()
 
-    def measure_latency(self, panel, key: str) -> float | None:
-        """Milliseconds from a key press on the first slider to the figure repainting."""
-        self.figure(panel).evaluate(_JS_ARM)
-        self.press_slider(panel, key)
-        deadline = time.time() + 10
+    def measure_latency(
+        self, panel, key: str, index: int = 0, timeout: float = 10.0
+    ) -> float | None:
+        """Milliseconds from a key press on slider ``index`` to the figure repainting.
+
+        A panel with a Run button (``live=False``) computes on Run only: the key moves the
+        slider first, then the time runs from the click on Run. None: nothing repainted
+        within ``timeout`` seconds.
+        """
+        run = panel.locator(".nlctrl-run")
+        if run.count():
+            self.press_slider(panel, key, index)
+            time.sleep(0.2)
+            self.figure(panel).evaluate(_JS_ARM)
+            run.first.click()
+        else:
+            self.figure(panel).evaluate(_JS_ARM)
+            self.press_slider(panel, key, index)
+        deadline = time.time() + timeout
         while time.time() < deadline:
             lat = self.page.evaluate("() => window.__nlctrl_lat")
             if lat["t1"] is not None and lat["t0"] is not None:

@@ -5,8 +5,13 @@ A module ``tests/notebooks/test_<stem>.py`` (``test_05_backstepping.py``) runs n
 level, then every test takes ``nbk`` and asks the kernel (``nbk.value(...)``,
 ``nbk.run(...)``). Run All errors and warnings fail the fixture, so every test of the
 module fails with the cell named. ``test_run_all.py`` skips notebooks that have a module.
+
+Every test about one notebook (its module, and ``test_answers_hidden.py``'s tests of it)
+is put in one xdist group (``make notebooks`` runs ``--dist loadgroup``), so they run in
+one worker, which executes the notebook once (:func:`kernel.after_run_all`).
 """
 
+import pathlib
 import sys
 
 import pytest
@@ -14,6 +19,22 @@ import pytest
 sys.path.insert(0, __import__("os").path.dirname(__file__))
 
 from kernel import ROOT, KernelNotebook  # noqa: E402
+
+
+def _group(item) -> str:
+    """The notebook an item is about (its stem), else its file."""
+    module = item.path.stem
+    if module.startswith("test_") and module[5:7].isdigit():
+        return module[5:]
+    path = getattr(getattr(item, "callspec", None), "params", {}).get("notebook")
+    if module == "test_answers_hidden" and path is not None:
+        return pathlib.Path(path).stem
+    return module
+
+
+def pytest_collection_modifyitems(items):
+    for item in items:
+        item.add_marker(pytest.mark.xdist_group(_group(item)))
 
 
 def notebook_fixture(relpath: str):

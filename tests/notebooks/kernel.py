@@ -10,6 +10,7 @@ without a single assert cell in front of the student.
 from __future__ import annotations
 
 import ast
+import copy
 import json
 import pathlib
 
@@ -17,6 +18,40 @@ import nbformat
 from nbclient import NotebookClient
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
+
+
+#: Notebooks as they were right after Run All, by resolved path, in this process (one
+#: pytest worker): a notebook's own test module records its run here, so that other
+#: tests needing only the outputs (test_answers_hidden.py) do not execute it again.
+_RUN_ALL: dict[pathlib.Path, nbformat.NotebookNode] = {}
+
+
+def after_run_all(path) -> nbformat.NotebookNode:
+    """The notebook at ``path`` with its outputs after Run All (a copy: do not mutate it).
+
+    Executed here only when no test in this process ran it yet. Conftest puts every test of
+    one notebook (its module and the other files' tests of it) on the same worker.
+    """
+    path = pathlib.Path(path).resolve()
+    if path not in _RUN_ALL:
+        nbk = KernelNotebook(path)
+        try:
+            nbk.start()
+        finally:
+            nbk.stop()
+    return _RUN_ALL[path]
+
+
+def outputs_text(nb, index: int) -> str:
+    """Everything cell ``index`` of ``nb`` showed, as text (streams, plain, markdown, html)."""
+    parts = []
+    for out in nb.cells[index].get("outputs", []):
+        if "text" in out:
+            parts.append(out["text"])
+        for mime in ("text/plain", "text/markdown", "text/html"):
+            if mime in out.get("data", {}):
+                parts.append(out["data"][mime])
+    return "\n".join(parts)
 
 
 class CellError(AssertionError):
@@ -54,6 +89,7 @@ class KernelNotebook:
                     raise CellError(
                         f"{self.path.name} cell {index} wrote to stderr:\n{out['text'][:2000]}"
                     )
+        _RUN_ALL[self.path.resolve()] = copy.deepcopy(self.nb)
         return self
 
     def stop(self) -> None:
@@ -92,11 +128,4 @@ class KernelNotebook:
 
     def outputs_text(self, index: int) -> str:
         """Everything cell ``index`` showed, as text (streams, plain and markdown/html data)."""
-        parts = []
-        for out in self.nb.cells[index].get("outputs", []):
-            if "text" in out:
-                parts.append(out["text"])
-            for mime in ("text/plain", "text/markdown", "text/html"):
-                if mime in out.get("data", {}):
-                    parts.append(out["data"][mime])
-        return "\n".join(parts)
+        return outputs_text(self.nb, index)

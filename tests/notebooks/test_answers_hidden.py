@@ -37,7 +37,7 @@ import re
 import textwrap
 
 import pytest
-from kernel import ROOT, KernelNotebook
+from kernel import ROOT, after_run_all, outputs_text
 
 from nlctrl_helpers.grading.checks import AnswerCheck, expected_forms
 
@@ -209,11 +209,8 @@ def test_no_answer_in_the_markdown_or_code_above_its_check(notebook):
 
 
 def test_no_answer_in_the_outputs_above_its_check(notebook):
+    # the outputs of the Run All that the notebook's own test module did (same worker)
     path, nb, folder = notebook
-    nbk = KernelNotebook(path)
-    try:
-        nbk.start()
-        found = give_aways(nbk.nb, folder, outputs=nbk.outputs_text)
-    finally:
-        nbk.stop()
+    ran = after_run_all(path)
+    found = give_aways(ran, folder, outputs=lambda index: outputs_text(ran, index))
     assert not found, f"{path.name}:\n" + "\n".join(found)
