@@ -52,8 +52,14 @@ def test_toy_vdot_before_the_law_is_the_notes_rearrangement():
     assert is_zero(d.Vdot_nu - rearranged)
 
 
-def test_toy_verify_all_steps_hold():
-    checks = toy_design().verify()
+@pytest.fixture(scope="module")
+def toy_checks():
+    """``toy_design().verify()`` once for the module (each run proves nine identities)."""
+    return toy_design().verify()
+
+
+def test_toy_verify_all_steps_hold(toy_checks):
+    checks = toy_checks
     assert set(checks) == {
         *("virtual_loop", "V1dot", "xi_dot", "z_dot", "Vdot", "law"),
         *("chain_z_dynamics", "chain_Vdot", "chain_inverse"),
@@ -371,15 +377,16 @@ def test_each_verify_step_compares_independent_expressions():
     for step, design in wrong.items():
         assert _not_proved(design.verify()[step]), step
     # a wrong design fails only the steps that use what was changed
-    assert design.verify()["V1dot"].holds and design.verify()["V1dot"].method == "symbolic"
+    v1dot = design.verify()["V1dot"]
+    assert v1dot.holds and v1dot.method == "symbolic"
 
 
 def test_each_chain_verify_step_fails_for_a_wrong_design():
     c = toy_design().chain
     z2 = c.z_symbols[1]
-    flipped = c.law + 2 * c.gains[1] * c.z[1]
-    assert _not_proved(dataclasses.replace(c, law=flipped).verify()["z_dynamics"])
-    assert _not_proved(dataclasses.replace(c, law=flipped).verify()["Vdot"])
+    flipped = dataclasses.replace(c, law=c.law + 2 * c.gains[1] * c.z[1]).verify()
+    assert _not_proved(flipped["z_dynamics"])
+    assert _not_proved(flipped["Vdot"])
     assert _not_proved(
         dataclasses.replace(c, Vdot=c.Vdot + 2 * c.gains[1] * z2**2).verify()["Vdot"]
     )
@@ -387,7 +394,7 @@ def test_each_chain_verify_step_fails_for_a_wrong_design():
     assert _not_proved(dataclasses.replace(c, z=wrong_z).verify()["inverse"])
 
 
-def test_a_proved_step_reports_a_real_spot_check():
-    check = toy_design().verify()["Vdot"]
+def test_a_proved_step_reports_a_real_spot_check(toy_checks):
+    check = toy_checks["Vdot"]
     assert check.method == "symbolic" and check.n_points > 0
     assert "numeric spot check agrees" in check.message
