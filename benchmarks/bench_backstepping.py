@@ -15,6 +15,7 @@ import sys
 import time
 
 import numpy as np
+from _verdict import verdict  # benchmarks/ is on sys.path when a script runs
 
 from nlctrl_helpers.course.nb05_backstepping.backstepping import (
     NOTES_GAINS,
@@ -56,15 +57,7 @@ def main() -> int:
             f"{'full redraw' if timing['full'] else 'blit'})"
         )
     panel.close()
-    for f in failed:
-        print("NOT MEASURED:", f)
-    if failed:
-        print(f"OVER: {len(failed)} update(s) failed; slowest measured {worst[0]:.0f} ms")
-        return 1
-    verdict = "ok" if worst[0] <= TARGET_MS else "OVER"
-    print(f"{verdict}: slowest panel update {worst[0]:.0f} ms ({worst[1]}), "
-          f"target {TARGET_MS:.0f} ms")  # fmt: skip
-    return 0 if verdict == "ok" else 2
+    return verdict(failed, worst, TARGET_MS, "slowest panel update")
 
 
 if __name__ == "__main__":

@@ -14,6 +14,7 @@ import time
 
 import numpy as np
 import sympy as sp
+from _verdict import verdict  # benchmarks/ is on sys.path when a script runs
 
 from nlctrl_helpers.core.lyapunov import (
     check_definite,
@@ -91,13 +92,7 @@ def main() -> int:
     failed = [label for med, label in RESULTS if med is None]
     measured = [(med, label) for med, label in RESULTS if med is not None]
     worst = max(measured, default=(0.0, "nothing"))
-    if failed:
-        print(f"OVER: {len(failed)} call(s) not measured ({failed[0]}); slowest measured "
-              f"{worst[0]:.0f} ms")  # fmt: skip
-        return 1
-    verdict = "ok" if worst[0] <= TARGET_MS else "OVER"
-    print(f"{verdict}: slowest median {worst[0]:.0f} ms ({worst[1]}), target {TARGET_MS:.0f} ms")
-    return 0 if verdict == "ok" else 2
+    return verdict(failed, worst, TARGET_MS, "slowest median")
 
 
 if __name__ == "__main__":

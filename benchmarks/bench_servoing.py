@@ -10,6 +10,7 @@ import sys
 import time
 
 import numpy as np
+from _verdict import verdict  # benchmarks/ is on sys.path when a script runs
 
 from nlctrl_helpers.course.nb07_visual_servoing.servo_panels import (
     gamma_panel,
@@ -63,14 +64,7 @@ def main() -> int:
             f"draw median {1e3 * np.median(draws):5.1f} ms, full draws {panel.full_draws}"
         )
         panel.close()
-    for f in failed:
-        print("NOT MEASURED:", f)
-    if failed:
-        print(f"OVER: {len(failed)} update(s) failed; slowest measured {worst[0]:.0f} ms")
-        return 1
-    verdict = "ok" if worst[0] <= TARGET_MS else "OVER"
-    print(f"{verdict}: slowest update {worst[0]:.0f} ms ({worst[1]}), target {TARGET_MS:.0f} ms")
-    return 0 if verdict == "ok" else 2
+    return verdict(failed, worst, TARGET_MS, "slowest update")
 
 
 if __name__ == "__main__":

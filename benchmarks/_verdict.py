@@ -1,0 +1,20 @@
+"""The one summary line every benchmark ends with, and its exit status.
+
+``verdict(failed, worst, target_ms, what)`` prints ``NOT MEASURED: ...`` for each failure,
+then one line: ``OVER: ...`` with exit status 1 when something could not be measured,
+``ok: ...`` (0) or ``OVER: ...`` (2) for the worst figure against its target.
+"""
+
+from __future__ import annotations
+
+
+def verdict(failed: list[str], worst: tuple[float, str], target_ms: float, what: str) -> int:
+    """Print the summary line for ``worst = (ms, where)``; return the exit status."""
+    for f in failed:
+        print("NOT MEASURED:", f)
+    if failed:
+        print(f"OVER: {len(failed)} not measured ({failed[0]}); {what} measured {worst[0]:.0f} ms")
+        return 1
+    word = "ok" if worst[0] <= target_ms else "OVER"
+    print(f"{word}: {what} {worst[0]:.0f} ms ({worst[1]}), target {target_ms:.0f} ms")
+    return 0 if word == "ok" else 2
