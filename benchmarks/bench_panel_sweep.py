@@ -179,7 +179,7 @@ def main(argv=None) -> int:
     worst = (0.0, "")  # (ratio to its target, text)
     print(f"panel sweep: python {platform.python_version()}, {args.points} positions per slider, "
           f"load average {os.getloadavg()[0]:.2f} at start")  # fmt: skip
-    head = "  dpr1 med / p95 / worst ms   dpr2 med / p95 / worst ms  worst position"
+    head = "  dpr1 med / p95 / worst ms   dpr2 med / p95 / worst ms  CPU med  worst position"
     print(f"\n{'notebook / panel':58s}{head}")
     for path in paths:
         start = time.perf_counter()
@@ -203,7 +203,7 @@ def main(argv=None) -> int:
                 else f"     {'-':>8s} {'-':>6s} {'-':>7s}"
             )
             at = "{}={}".format(*d1["worst_at"]) if d1["worst_at"] else ""
-            print(f"{label:58s}{cols}  {at}  [{entry['axes']} axes]")
+            print(f"{label:58s}{cols}  {d1['cpu_median']:7.1f}  {at}  [{entry['axes']} axes]")
             for name, value, status in d1["failed"] + d2["failed"]:
                 problems.append(f"{label}: update failed at {name}={value}: {status}")
             checks = [(d1["worst"], WORST_MS, f"worst {d1['worst']:.0f} ms at {at}")]
