@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from nlctrl_helpers.core.live import live_simulate
 from nlctrl_helpers.widgets.builder import panel_from
 from nlctrl_helpers.widgets.plots import legend_outside, plot_time_response
 
@@ -237,7 +238,6 @@ _RUNS: dict = {}
 
 
 def _second_order_simulation(law, reference, params, horizon):
-    from nlctrl_helpers.core.simulation import simulate
     from nlctrl_helpers.course.nb03_adaptive.filtered_gradient import (
         filtered_gradient_system,
         initial_state,
@@ -256,9 +256,7 @@ def _second_order_simulation(law, reference, params, horizon):
     x0 = (
         initial_state(system, p0=params["gamma"]) if law in _LAWS[2:] else np.zeros(system.n_states)
     )
-    return simulate(
-        system, x0, horizon, params, n_points=601, escape_norm=1e3, rtol=1e-6, atol=1e-9
-    )
+    return live_simulate(system, x0, horizon, params, n_points=601, escape_norm=1e3)
 
 
 def second_order_panel(**panel_kwargs):
