@@ -662,15 +662,16 @@ def check_identity(
 ) -> IdentityCheck:
     """Check ``expr == expected`` symbolically (time-bounded) and at random points.
 
-    The difference is simplified with :func:`bounded_simplify` (with
-    ``expand_first``, a difference that ``sympy.expand`` reduces to 0 in this
-    process needs no child process). Independently, both sides are evaluated
-    at ``n_samples`` random points drawn by :func:`sample_values` (fixed ``seed``);
+    Both sides are evaluated at ``n_samples`` random points drawn by
+    :func:`sample_values` (fixed ``seed``);
     points where either side is not finite (singularities, square roots of
     negative numbers) are skipped and counted. A point counts as a mismatch
     when ``|lhs - rhs| > atol + rtol * max(|lhs|, |rhs|)`` and the mismatch is
     confirmed by a 30-digit evaluation (so floating-point cancellation is not
-    mistaken for a counterexample).
+    mistaken for a counterexample). A confirmed counterexample decides at once;
+    otherwise the difference is simplified with :func:`bounded_simplify` (with
+    ``expand_first``, a difference that ``sympy.expand`` reduces to 0 in this
+    process needs no child process), and a 0 is the proof.
 
     Parameters
     ----------
@@ -725,20 +726,6 @@ def check_identity(
     lhs, rhs = _as_pair(expr, expected)
     diff = lhs - rhs
 
-    # ---- symbolic part
-    simplified, timed_out, proof = None, False, False
-    expanded = _apply(sp.expand, diff) if expand_first else diff
-    if _is_zero(expanded):
-        simplified, proof = expanded, True
-    else:
-        try:
-            simplified = bounded_simplify(diff, timeout)
-            proof = _is_zero(simplified)
-        except SimplifyTimeout as exc:
-            simplified, timed_out = exc.best, True
-        except RuntimeError:
-            simplified = None
-
     # ---- numeric part
     left, right = _as_entries(lhs), _as_entries(rhs)
     (all_exprs, back) = _dummify(left + right)
@@ -784,6 +771,22 @@ def check_identity(
             }
             break
 
+    # ---- symbolic part: only when no confirmed counterexample has decided already
+    # (simplifying a false identity can use the whole time limit for nothing)
+    simplified, timed_out, proof = None, False, False
+    if counterexample is None:
+        expanded = _apply(sp.expand, diff) if expand_first else diff
+        if _is_zero(expanded):
+            simplified, proof = expanded, True
+        else:
+            try:
+                simplified = bounded_simplify(diff, timeout)
+                proof = _is_zero(simplified)
+            except SimplifyTimeout as exc:
+                simplified, timed_out = exc.best, True
+            except RuntimeError:
+                simplified = None
+
     # ---- verdict
     common = dict(
         max_deviation=max_dev,
@@ -797,10 +800,7 @@ def check_identity(
         used += f" ({n_skipped} skipped: not finite)"
     if counterexample is not None:
         point = ", ".join(f"{k}={v:.6g}" for k, v in counterexample.items())
-        note = " although simplification gave 0 (check the symbols' assumptions)" if proof else ""
-        message = (
-            f"the two sides differ at {point} (max |difference| {max_dev:.3g} over {used}){note}"
-        )
+        message = f"the two sides differ at {point} (max |difference| {max_dev:.3g} over {used})"
         return IdentityCheck(False, "numeric", max_dev, counterexample, message=message, **common)
     if proof:
         numeric = f"numeric spot check agrees at {used}"

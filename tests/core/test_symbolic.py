@@ -105,8 +105,9 @@ def test_timeout_falls_back_to_numeric_verdict():
     assert res.n_points > 0
 
     off = check_identity(NASTY, same + x / 10**3, timeout=0.3)
-    assert not off.holds and off.timed_out
-    assert off.counterexample is not None
+    assert not off.holds and off.counterexample is not None
+    # a confirmed counterexample decides: no simplification was started for it
+    assert off.simplified is None and not off.timed_out
 
 
 def test_simplify_not_reaching_zero_gives_numeric_evidence():
