@@ -411,8 +411,12 @@ def build_site(
     --------
     >>> import pathlib, tempfile
     >>> empty = pathlib.Path(tempfile.mkdtemp())
-    >>> sorted(p.name for p in build_site(empty, empty / "out").pages)
+    >>> report = build_site(empty, empty / "out")  # doctest: +SKIP
+    >>> sorted(p.name for p in report.pages)  # doctest: +SKIP
     ['api.html', 'beyond.html', 'errata.html', 'index.html']
+
+    (Not run as a doctest: a Sphinx build takes about a minute of CPU, and
+    ``tests/tools/test_publish.py`` builds a small course the same way.)
     """
     import sys
     import time

@@ -87,6 +87,8 @@ def test_site_has_pages_in_notes_order_and_leaves_the_course_untouched(tiny_site
         "search.html",
     }
     assert not (out / "06_wheeled_robot.html").exists()
+    # the report lists the pages it built: the notebooks plus errata, beyond and api
+    assert {p.name for p in report.pages} >= {"api.html", "beyond.html", "errata.html"}
     index = (out / "index.html").read_text()
     assert index.index('href="00_start_here.html"') < index.index('href="05_backstepping.html"')
     assert "00_start_here title" in index
