@@ -85,10 +85,18 @@ def live_simulate(
     g = system.numeric_rhs().bind(None, pvals)
     n = system.n_states
 
+    raised = []
+
     def rhs(t, x):
         # past the bound the run has escaped: let it grow like e^t (no overflow, and a
         # field pointing outwards on both sides, so the solver crosses the bound cleanly)
-        return x.copy() if np.abs(x).max() > escape_norm else g(t, x)
+        if np.abs(x).max() > escape_norm:
+            return x.copy()
+        try:
+            return g(t, x)
+        except (ArithmeticError, ValueError) as exc:  # e.g. math domain error: not finite
+            raised.append((t, exc))
+            return np.full(n, np.nan)
 
     def solve(x_start, times):
         with warnings.catch_warnings():
@@ -117,7 +125,20 @@ def live_simulate(
         xf, info_f = solve(x[:, first - 1], fine)
         nfev += int(info_f["nfe"][-1])
         past = ~(np.abs(xf) <= escape_norm).all(axis=0)
-        t_escape = float(fine[int(np.argmax(past))] if past.any() else t[first])
+        j = int(np.argmax(past)) if past.any() else None
+        t_escape = float(fine[j] if j is not None else t[first])
+        bad = xf[:, j] if j is not None else x[:, first]
+        if not np.isfinite(bad).all() and not (np.abs(bad[np.isfinite(bad)]) > escape_norm).any():
+            # NaN/inf inside the bound: the right-hand side is not finite there (no escape)
+            status, t_escape = "error", None
+            k = int(np.sum(t < fine[j if j is not None else -1]))
+            why = f" ({type(raised[0][1]).__name__}: {raised[0][1]})" if raised else ""
+            message = (
+                f"the right-hand side is not finite (NaN or inf) near t={float(t[k - 1]):.6g}"
+                f"{why}: check the model and its parameters there"
+            )
+            t, x = t[:k], x[:, :k]
+            return _trajectory(system, t, x, pvals, status, message, None, nfev, nsteps, start)
         status = "escaped"
         message = f"the state escaped at t={t_escape:.6g} (norm past {escape_norm:g})"
         keep = t < t_escape
@@ -125,6 +146,10 @@ def live_simulate(
     elif not done:
         status, message = "error", f"LSODA stopped after t={t[reached - 1]:.6g}: {info['message']}"
         t, x = t[:reached], x[:, :reached]
+    return _trajectory(system, t, x, pvals, status, message, t_escape, nfev, nsteps, start)
+
+
+def _trajectory(system, t, x, pvals, status, message, t_escape, nfev, nsteps, start):
     names = list(system.outputs)
     outputs = {}
     if names:

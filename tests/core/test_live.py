@@ -43,3 +43,15 @@ def test_bad_input_names_the_argument():
     u = sp.Symbol("u")
     with pytest.raises(ValueError, match="no inputs"):
         live_simulate(SymbolicSystem([X], [u], inputs=[u]), [0.0], 1.0)
+
+
+def test_a_right_hand_side_that_turns_nan_is_an_error_not_an_escape():
+    # sqrt(1 - t) is NaN from t = 1 on, inside the escape bound: LSODA would carry on
+    t = sp.Symbol("t")
+    one = SymbolicSystem([X], [sp.sqrt(1 - t)], time=t)  # scalar path: math domain error
+    two = SymbolicSystem([X, V], [sp.sqrt(1 - t), -V], time=t)  # array path: NaN
+    for sysm in (one, two):
+        tr = live_simulate(sysm, [0.0] * sysm.n_states, 2.0, n_points=101)
+        assert tr.status == "error" and tr.t_escape is None, tr.message
+        assert "not finite" in tr.message
+        assert np.isfinite(tr.x).all() and 0.9 <= tr.t[-1] <= 1.0
