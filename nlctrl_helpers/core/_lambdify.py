@@ -2,9 +2,13 @@
 
 ``sympy.lambdify(..., cse=True)`` in sympy < 1.13 names its temporaries
 ``x0, x1, ...``; states called ``x1, x2`` (common in this course) are then
-silently shadowed inside the generated code and the numbers are wrong; and
-sympy <= 1.13.0 prints ``Min``/``Max`` in forms that fail on arrays. Every module lambdifies
-through :func:`lambdify` here, which avoids both.
+silently shadowed inside the generated code and the numbers are wrong;
+sympy <= 1.13.0 prints ``Min``/``Max`` in forms that fail on arrays; and an argument whose
+name is also a name of the generated code (a parameter called ``e`` or ``pi`` next to ``E``
+or ``pi`` in the expression, or one called ``sin`` or ``sqrt``) shadows the constant or
+function: ``e`` then reads the parameter, a silently wrong answer. Every module lambdifies
+through :func:`lambdify` here, which avoids all three: the argument symbols are renamed to
+private names before printing.
 """
 
 from __future__ import annotations
@@ -44,9 +48,38 @@ def _cse(exprs):
     return sp.cse(exprs, symbols=sp.numbered_symbols("_cse_tmp"), list=False)
 
 
+def _private_args(args, exprs):
+    """Rename the argument symbols to ``_nlarg<i>`` so no argument shadows a printed name."""
+    flat = list(args) if isinstance(args, list | tuple) else [args]
+    if not all(isinstance(a, sp.Symbol) for a in flat):
+        return args, exprs  # nested or matrix arguments: leave them to sympy
+    renamed = [sp.Dummy(f"_nlarg{i}") for i in range(len(flat))]
+    mapping = dict(zip(flat, renamed, strict=True))
+
+    def sub(e):
+        if isinstance(e, list | tuple):
+            return type(e)(sub(v) for v in e)
+        if isinstance(e, sp.Basic | sp.MatrixBase):
+            return e.xreplace(mapping)
+        return e
+
+    new_args = renamed if isinstance(args, list | tuple) else renamed[0]
+    return new_args, sub(exprs)
+
+
 def lambdify(args, exprs, modules="numpy"):
-    """Return ``sympy.lambdify(args, exprs, modules, cse=...)`` with clash-free temporaries."""
+    """Return ``sympy.lambdify(args, exprs, modules, cse=...)``, safe against name clashes.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> e, x = sp.symbols("e x")  # a parameter called e next to Euler's number
+    >>> f = lambdify([x, e], sp.E - x + e, modules="math")
+    >>> round(f(1.0, 0.5), 6) == round(2.718281828 - 0.5, 6)
+    True
+    """
     if modules == "numpy":
         modules = [_NUMPY_FIXES, "numpy"]
         exprs = _swap_min_max(exprs)
-    return sp.lambdify(args, exprs, modules=modules, cse=_cse)
+    args, exprs = _private_args(args, exprs)
+    return sp.lambdify(args, exprs, modules=modules, cse=_cse, dummify=False)

@@ -48,6 +48,8 @@ def finite_array(value, name: str, *, ndim=None, shape=None, dtype=float) -> np.
     >>> finite_array([1, 2], "x0", shape=(2,))
     array([1., 2.])
     """
+    if callable(value) or isinstance(value, str | bytes):
+        raise ValueError(f"{name} must be numeric, got {value!r} (a {type(value).__name__})")
     try:
         arr = np.asarray(value, dtype=dtype)
     except (TypeError, ValueError):
@@ -96,11 +98,15 @@ def finite_scalar(value, name: str, *, low=None, high=None, low_open=False, high
     >>> finite_scalar(0.5, "gamma", low=0, low_open=True)
     0.5
     """
-    if isinstance(value, bool) or not isinstance(value, numbers.Real | np.ndarray):
+    if isinstance(value, bool | np.bool_ | str | bytes):
+        raise ValueError(f"{name} must be a real number, got {value!r} (a {type(value).__name__})")
+    if not isinstance(value, numbers.Real | np.ndarray):
         try:
             value = float(value)
         except (TypeError, ValueError):
             raise ValueError(f"{name} must be a real number, got {value!r}") from None
+    if isinstance(value, np.ndarray) and value.dtype.kind not in "iuf":
+        raise ValueError(f"{name} must be a real number, got {value!r}")
     arr = np.asarray(value, dtype=float)
     if arr.shape != ():
         raise ValueError(f"{name} must be a scalar, got shape {arr.shape}")

@@ -3,14 +3,33 @@
 All simulations return a :class:`Trajectory` whose ``status`` is one of
 
 ``"ok"``
-    reached the final time;
+    reached the final time, and an a-posteriori check (a re-solve at another
+    tolerance) estimates the global error of every state within the requested
+    tolerance, ``10 * (atol + rtol * max_t |x_i(t)|)`` (the tolerances bound the
+    error per step; a run's global error is typically a few times that); the
+    estimate is in ``error_estimate``, how it was made in ``accuracy``;
 ``"escaped"``
-    a state norm passed ``escape_norm`` (finite escape time or divergence); the
-    time is in ``t_escape``;
+    a finite escape time: the solution blows up at ``t_escape`` (estimated from
+    the growth rate, which rises without bound);
+``"diverged"``
+    the state norm passed the divergence bound ``escape_norm`` (at ``t_bound``)
+    and kept growing without a finite escape time (e.g. exponentially);
+``"inaccurate"``
+    reached the final time, but even re-solved at tighter tolerances the error
+    estimate stays above the requested tolerance (``message`` says what to try);
 ``"budget"``
-    the step budget (``max_steps``) or the wall-clock budget (``max_wall``) ran out;
+    the step budget (``max_steps``) or the wall-clock budget (``max_wall``,
+    10 s by default) ran out; ``message`` says where and what to change;
 ``"error"``
-    the solver failed or produced a non-finite state; ``message`` says why.
+    the right-hand side or the input became non-finite (NaN/inf) at an
+    accepted state, a user function raised, or the step size collapsed with the
+    state finite; ``message`` says when and which signal.
+
+A large but finite transient (the norm passes ``escape_norm`` and comes back)
+is no failure: a run is watched past ``escape_norm`` up to ``escape_norm * 1e6``
+and only then classified. Stiff problems (the step of an explicit method held at
+its stability limit by a stable Jacobian) are detected and re-solved with
+``Radau``; the message says so.
 
 scipy's solvers are driven step by step (their public ``OdeSolver`` classes), so
 finiteness, escape and budgets are checked after every step, and the default
@@ -28,10 +47,13 @@ Examples
 >>> blowup = simulate(SymbolicSystem([x], [x**2]), [1.0], 2.0)  # escapes at t = 1
 >>> blowup.status, round(blowup.t_escape, 3)
 ('escaped', 1.0)
+>>> simulate(SymbolicSystem([x], [x]), [1.0], 20.0).status  # e^t: no finite escape
+'diverged'
 """
 
 from __future__ import annotations
 
+import math
 import time as _time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -39,7 +61,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import integrate
 
-from nlctrl_helpers.core._batch_rk import integrate_batch
+from nlctrl_helpers.core._batch_rk import CODES, classify_growth, escape_cap, integrate_batch
 from nlctrl_helpers.core._validate import BudgetExceeded, finite_array, finite_scalar
 from nlctrl_helpers.core.systems import SymbolicSystem
 
@@ -53,7 +75,16 @@ _METHODS = {
     "BDF": integrate.BDF,
     "LSODA": integrate.LSODA,
 }
-_STATUSES = ("ok", "escaped", "budget", "error")
+_EXPLICIT = ("RK23", "RK45", "DOP853")
+_STATUSES = ("ok", "escaped", "diverged", "inaccurate", "budget", "error")
+#: per-run statuses of a batch
+RUN_STATUSES = ("ok", "escaped", "diverged", "inaccurate", "error", "unfinished")
+_MIN_RTOL = 1e-13  # scipy refuses rtol < 100 * eps
+_DEFAULT_WALL = 10.0
+# "ok" means an estimated global error <= _TOL_FACTOR * (atol + rtol * max_t |x_i|): the
+# tolerances bound the local error per step; on the course's examples the global error of
+# a run is 0.01-6 times rtol * max|x_i| (measured against rtol=1e-13 references)
+_TOL_FACTOR = 10.0
 
 
 @dataclass
@@ -66,21 +97,35 @@ class Trajectory:
         Times (or step indices for discrete-time maps).
     x : numpy.ndarray, shape (n, N) or (n, m, N)
         States along the first axis; a batch of ``m`` runs has a middle axis.
-        Entries after a run escaped are NaN.
+        Entries after a run stopped early are NaN.
     state_names : tuple of str
         Names of the state rows.
     outputs : dict of str to numpy.ndarray
         Named outputs (e.g. the control law) along the trajectory, shape (N,)
         or (m, N).
     status : str
-        ``"ok"``, ``"escaped"``, ``"budget"`` or ``"error"``.
+        ``"ok"``, ``"escaped"``, ``"diverged"``, ``"inaccurate"``, ``"budget"``
+        or ``"error"`` (see the module docstring).
     message : str
         Human-readable explanation of the status.
     t_escape : float or numpy.ndarray or None
-        Escape time (single run) or per-run escape times (NaN where a run did
-        not escape).
+        Estimated finite escape time (single run) or per-run escape times (NaN
+        where a run did not escape).
     escaped : numpy.ndarray of bool or None
-        For batches: which runs escaped.
+        For batches: which runs have a finite escape time. A masked array when
+        some runs are unfinished (budget): those are neither escaped nor not.
+    run_status : numpy.ndarray of str or None
+        For batches: per-run status, one of ``ok, escaped, diverged, inaccurate,
+        error, unfinished``.
+    t_reached : float or numpy.ndarray or None
+        Time each run was integrated to.
+    t_bound : float or numpy.ndarray or None
+        When the state norm first passed ``escape_norm`` (None/NaN if never).
+    error_estimate : float or numpy.ndarray or None
+        Estimated largest absolute error of the states (per run for a batch),
+        from the a-posteriori check; None/NaN where not checked.
+    accuracy : str
+        How ``error_estimate`` was obtained.
     nfev, nsteps : int
         Right-hand-side evaluations and accepted steps.
     wall_time : float
@@ -94,8 +139,8 @@ class Trajectory:
     >>> from nlctrl_helpers.core.systems import SymbolicSystem
     >>> x, v = sp.symbols("x v")
     >>> tr = simulate(SymbolicSystem([x, v], [v, -x]), [1.0, 0.0], 3.0)
-    >>> tr.ok, tr["v"].shape == tr.t.shape
-    (True, True)
+    >>> tr.ok, tr["v"].shape == tr.t.shape, bool(tr.error_estimate < 1e-7)
+    (True, True, True)
     """
 
     t: np.ndarray
@@ -110,6 +155,11 @@ class Trajectory:
     nsteps: int = 0
     wall_time: float = 0.0
     method: str = ""
+    run_status: np.ndarray | None = None
+    t_reached: float | np.ndarray | None = None
+    t_bound: float | np.ndarray | None = None
+    error_estimate: float | np.ndarray | None = None
+    accuracy: str = ""
 
     def __post_init__(self):
         if self.status not in _STATUSES:
@@ -117,7 +167,7 @@ class Trajectory:
 
     @property
     def ok(self) -> bool:
-        """True when the run reached its final time."""
+        """True when the run reached its final time within the requested tolerance."""
         return self.status == "ok"
 
     def __getitem__(self, name: str) -> np.ndarray:
@@ -141,13 +191,29 @@ class Trajectory:
 
 
 # ---------------------------------------------------------------------------- helpers
-def _time_grid(t, n_points: int) -> np.ndarray:
-    t_arr = np.asarray(t, dtype=float)
+def _check_n_points(n_points) -> int:
+    if isinstance(n_points, bool) or not isinstance(n_points, int | np.integer) or n_points < 2:
+        raise ValueError(f"n_points must be an integer >= 2, got {n_points!r}")
+    return int(n_points)
+
+
+def _time_grid(t, n_points) -> np.ndarray:
+    n_points = _check_n_points(n_points)
+    if isinstance(t, str | bytes | bool):
+        raise ValueError(f"t must be a final time, a pair (t0, t_final) or an array, got {t!r}")
+    t_arr = np.asarray(t, dtype=float) if not isinstance(t, Mapping) else None
+    if t_arr is None or t_arr.dtype.kind not in "f":
+        raise ValueError(f"t must be a final time, a pair (t0, t_final) or an array, got {t!r}")
     if t_arr.ndim == 0:
         t_final = finite_scalar(t, "t", low=0.0, low_open=True)
         return np.linspace(0.0, t_final, n_points)
     t_arr = finite_array(t, "t", ndim=1)
     if t_arr.size == 2:
+        if not t_arr[1] > t_arr[0]:
+            raise ValueError(
+                f"t as a pair (t0, t_final) needs t_final > t0, got {tuple(t_arr.tolist())}; "
+                "backward integration is not supported"
+            )
         return np.linspace(t_arr[0], t_arr[1], n_points)
     if t_arr.size < 2 or np.any(np.diff(t_arr) <= 0):
         raise ValueError(
@@ -157,15 +223,19 @@ def _time_grid(t, n_points: int) -> np.ndarray:
     return t_arr
 
 
-def _check_common(method, rtol, atol, escape_norm, max_steps, max_wall):
-    if method not in _METHODS:
+def _check_common(method, rtol, atol, escape_norm, max_steps, max_wall, max_step=np.inf):
+    if not isinstance(method, str) or method not in _METHODS:
         raise ValueError(f"method must be one of {sorted(_METHODS)}, got {method!r}")
     finite_scalar(rtol, "rtol", low=0.0, high=1.0, low_open=True)
     finite_scalar(atol, "atol", low=0.0, low_open=True)
     finite_scalar(escape_norm, "escape_norm", low=0.0, low_open=True)
-    if not (isinstance(max_steps, int | np.integer) and max_steps > 0):
+    if isinstance(max_steps, bool) or not (
+        isinstance(max_steps, int | np.integer) and max_steps > 0
+    ):
         raise ValueError(f"max_steps must be a positive integer, got {max_steps!r}")
     finite_scalar(max_wall, "max_wall", low=0.0, low_open=True)
+    if not (isinstance(max_step, float | int) and max_step == np.inf):
+        finite_scalar(max_step, "max_step (a step size > 0, or inf)", low=0.0, low_open=True)
 
 
 def _require_kind(system, kind: str, func: str):
@@ -189,19 +259,32 @@ def _input_callable(system, u):
     return finite_array(u, "u", shape=(system.n_inputs,)), None
 
 
+class _Stop(Exception):
+    """Ends a run at once with a status and a message."""
+
+    def __init__(self, status: str, message: str):
+        super().__init__(message)
+        self.status, self.message = status, message
+
+
+class _NonFinite(Exception):
+    pass
+
+
 @dataclass
-class _RunResult:
-    t: np.ndarray
-    y: np.ndarray  # (n, m, N)
-    status: str
+class _Single:
+    """One run of :func:`_integrate`."""
+
+    y: np.ndarray  # (n, N), NaN where not reached
+    status: str  # ok, escaped, diverged, budget, error, stiff
     message: str
-    t_escape: np.ndarray  # (m,)
-    nfev: int
-    nsteps: int
-    # set when status == "handoff": where the shared-step solve stopped
-    t_stop: float = 0.0
-    y_stop: np.ndarray | None = None
-    next_idx: int = 0
+    reached: bool
+    t_reached: float
+    t_escape: float = math.nan
+    t_bound: float = math.nan
+    nfev: int = 0
+    nsteps: int = 0
+    peak: float = 0.0
 
 
 def _integrate(
@@ -214,191 +297,407 @@ def _integrate(
     atol: float,
     escape_norm: float,
     max_steps: int,
-    max_wall: float,
+    deadline: float,
     jac=None,
     max_step: float = np.inf,
-    handoff: bool = False,
-) -> _RunResult:
-    """Integrate ``dy/dt = fun(t, y)`` for y of shape (n, m), step by step.
+    describe: Callable | None = None,
+    detect_stiff: bool = False,
+) -> _Single:
+    """Integrate one run ``dy/dt = fun(t, y)``, y of shape (n,), step by step.
 
-    With ``handoff=True`` (batches), the solve stops with status ``"handoff"``
-    as soon as some run starts to blow up (the shared step size collapses while
-    a run's norm has grown tenfold), so the caller can finish with one step
-    size per run.
-
-    ``fun`` receives y of shape (n,) when m == 1 (the fast scalar path) and
-    (n, m) otherwise.
-
-    Escape is judged in the max-abs norm. In a batch (m > 1), runs past
-    ``escape_norm`` are frozen (zero derivative) so they cannot overflow and
-    stall the others. A blow-up faster than the solver can follow (the step
-    size collapses to the spacing of doubles before the bound is reached, as
-    for ``xdot = x**4``) is recognised by the state norm having grown at least
-    a hundredfold: those runs are marked escaped and the others restarted.
+    ``fun`` may raise ``OverflowError``/``ZeroDivisionError``/``ValueError``
+    (math-module fast path): treated as a non-finite value at a trial point.
+    A non-finite derivative at an *accepted* state ends the run at once with
+    status ``"error"`` (``describe(t, y)`` names the signal). Past
+    ``escape_norm`` the run is watched up to :func:`escape_cap`, then classified
+    (finite escape or divergence). With ``detect_stiff`` (explicit methods) a
+    step held at the stability limit of a stable Jacobian ends the run with
+    status ``"stiff"``: the caller re-solves with an implicit method.
     """
-    n, m = y0.shape
-    y_out = np.full((n, m, t_eval.size), np.nan)
-    y_out[:, :, 0] = y0
-    t_escape = np.full(m, np.nan)
-    frozen = np.zeros(m, dtype=bool)
-    norm0 = np.abs(y0).max(axis=0)
-    counter = {"nfev": 0}
-    deadline = _time.perf_counter() + max_wall
-    bad_value = np.full(n * m, np.inf)
+    n = y0.size
+    N = t_eval.size
+    t0, tf = float(t_eval[0]), float(t_eval[-1])
+    y_out = np.full((n, N), np.nan)
+    y_out[:, 0] = y0
+    cap = escape_cap(escape_norm)
+    norm0 = float(np.abs(y0).max())
+    counter = [0]
+    explicit = method in _EXPLICIT
 
-    if m == 1:
+    def safe(t, y):
+        try:
+            with np.errstate(all="ignore"):
+                out = np.asarray(fun(t, y), dtype=float)
+        except (OverflowError, ZeroDivisionError, ValueError, FloatingPointError):
+            return None
+        return out if np.all(np.isfinite(out)) else None
 
-        def flat_fun(t, yflat):
-            counter["nfev"] += 1
-            if counter["nfev"] % 64 == 0 and _time.perf_counter() > deadline:
-                raise BudgetExceeded(f"wall-clock budget of {max_wall:g} s ran out")
+    def why(t, y):
+        if describe is not None:
+            text = describe(t, y)
+            if text:
+                return text
+        return (
+            f"the right-hand side is not finite at t={t:.6g}, x={np.array2string(y, precision=4)}"
+        )
+
+    bad_value = np.full(n, np.inf)
+    if explicit:
+
+        def flat_fun(t, y):
+            counter[0] += 1
+            if counter[0] % 64 == 0 and _time.perf_counter() > deadline:
+                raise BudgetExceeded("wall-clock budget")
             try:
-                return fun(t, yflat)
+                return fun(t, y)
             except (OverflowError, ZeroDivisionError, ValueError):
                 return bad_value  # non-finite: the solver rejects the step
 
     else:
 
-        def flat_fun(t, yflat):
-            counter["nfev"] += 1
-            if counter["nfev"] % 64 == 0 and _time.perf_counter() > deadline:
-                raise BudgetExceeded(f"wall-clock budget of {max_wall:g} s ran out")
-            y = yflat.reshape(n, m)
-            dy = np.asarray(fun(t, y), dtype=float).reshape(n, m)
-            big = frozen | ~(np.abs(y).max(axis=0) <= escape_norm)
-            if big.any():
-                dy = dy.copy()
-                dy[:, big] = 0.0
-            return dy.ravel()
+        def flat_fun(t, y):
+            counter[0] += 1
+            if counter[0] % 16 == 0 and _time.perf_counter() > deadline:
+                raise BudgetExceeded("wall-clock budget")
+            out = safe(t, y)
+            if out is None:
+                raise _NonFinite
+            return out
 
     solver_cls = _METHODS[method]
     kwargs = {"rtol": rtol, "atol": atol, "max_step": max_step}
     if jac is not None and method in ("Radau", "BDF", "LSODA"):
         kwargs["jac"] = jac
 
-    def make_solver(t_start, y_start):
-        return solver_cls(flat_fun, t_start, y_start.ravel(), t_eval[-1], **kwargs)
-
     status, message = "ok", "reached the final time"
     next_idx = 1
     nsteps = 0
-    t_reached = t_eval[0]
-    h_ref = 0.0
-    stop_state = None
+    t_reached, y_reached = t0, y0.copy()
+    t_escape = t_bound = math.nan
+    peak = norm0
+    # growth watch past escape_norm: decade-entry samples and the last step's rate
+    decade, prev, cur, last = -1000.0, (math.nan, math.nan), (math.nan, math.nan), (math.nan, 0.0)
+    super_decades = 0  # consecutive decades with a superexponential growth rate
+    mark_t, mark_n = t0, 0
+    h_last = 0.0
+
+    def classify(t_now):
+        ref = cur if last[0] - cur[0] >= 0.5 else prev
+        esc, T = classify_growth(ref[0], ref[1], last[0], last[1], t_now)
+        return bool(esc), float(T)
+
+    def collapse(t_old, y_old, text):
+        nonlocal status, message, t_escape
+        r = float(np.abs(y_old).max())
+        if r >= 100.0 * (1.0 + norm0) or not math.isnan(t_bound):
+            esc, T = classify(t_old)
+            t_escape = max(T, t_old) if esc else t_old
+            status = "escaped"
+        else:
+            status = "error"
+            probe = ""
+            if describe is not None:
+                for dt in (1e-12, 1e-9, 1e-6):  # name the signal that is undefined just past
+                    try:
+                        probe = describe(t_old + dt * max(1.0, abs(t_old)), y_old)
+                    except _Stop as exc:
+                        probe = exc.message
+                    if probe:
+                        text = f"{text}; just past t={t_old:.6g}: {probe}"
+                        break
+            message = (
+                f"solver {method} failed: its step size collapsed at t={t_old:.6g} with the "
+                f"state finite (x={np.array2string(y_old, precision=4)}): the right-hand side "
+                f"is undefined (non-finite) or not smooth just past there ({text})"
+            )
+
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-        solver = make_solver(t_eval[0], y0)
         try:
+            if safe(t0, y0) is None:
+                raise _Stop("error", why(t0, y0))
+            solver = solver_cls(flat_fun, t0, y0.copy(), tf, **kwargs)
+            shrink = 0
             while solver.status == "running":
-                t_old = solver.t
-                y_old = solver.y.reshape(n, m).copy()
-                step_msg = solver.step()
-                if solver.status == "failed" and handoff:
-                    status, message = "handoff", "step size collapsed"
-                    stop_state = (t_old, y_old)
-                    break
+                t_old, y_old = solver.t, solver.y.copy()
+                try:
+                    step_msg = solver.step()
+                except _NonFinite:
+                    # a trial point outside the domain, or the accepted state itself?
+                    if safe(t_old, y_old) is None:
+                        raise _Stop("error", why(t_old, y_old)) from None
+                    shrink += 1
+                    h_try = (h_last or (tf - t0) * 1e-3) * 0.25**shrink
+                    if h_try < 10 * np.spacing(max(abs(t_old), 1.0)):
+                        collapse(t_old, y_old, "non-finite values at trial points")
+                        break
+                    solver = solver_cls(flat_fun, t_old, y_old, tf, first_step=h_try, **kwargs)
+                    continue
                 if solver.status == "failed":
-                    growth = np.abs(y_old).max(axis=0) / (1.0 + norm0)
-                    culprit = ~frozen & (growth >= 100.0)
-                    if culprit.any() and "step size" in str(step_msg):
-                        t_escape[culprit] = t_old
-                        frozen |= culprit
-                        if frozen.all():
-                            break
-                        solver = make_solver(t_old, np.where(frozen, y_old, y_old))
-                        continue
-                    status = "error"
-                    message = f"solver {method} failed at t={t_old:.6g}: {step_msg}"
+                    collapse(t_old, y_old, str(step_msg))
                     break
+                shrink = 0
                 nsteps += 1
-                y_now = solver.y.reshape(n, m)
+                y_now = solver.y
                 t_now = solver.t
-                if not np.all(np.isfinite(y_now[:, ~frozen])):
-                    status, message = "error", f"non-finite state at t={t_now:.6g}"
-                    break
+                if explicit and not np.all(np.isfinite(solver.f)):
+                    raise _Stop("error", why(t_now, y_now))
+                if not np.all(np.isfinite(y_now)):
+                    raise _Stop("error", why(t_old, y_old))
                 # dense output for the requested times inside (t_old, t_now]
                 stop = np.searchsorted(t_eval, t_now, side="right")
                 if stop > next_idx:
-                    dense = solver.dense_output()
-                    vals = dense(t_eval[next_idx:stop]).reshape(n, m, stop - next_idx)
-                    y_out[:, :, next_idx:stop] = vals
+                    y_out[:, next_idx:stop] = solver.dense_output()(t_eval[next_idx:stop])
                     next_idx = stop
-                t_reached = t_now
-                if handoff:
-                    h_now = abs(t_now - t_old)
-                    h_ref = max(h_ref, h_now)
-                    if h_now < 1e-4 * h_ref:
-                        grown = np.abs(y_now).max(axis=0) >= 10.0 * (1.0 + norm0)
-                        if (grown & ~frozen).any():
-                            status, message = "handoff", "a run is blowing up"
-                            stop_state = (t_now, y_now.copy())
-                            break
-                newly = ~frozen & ~(np.abs(y_now).max(axis=0) <= escape_norm)
-                if newly.any():
-                    t_escape[newly] = t_now
-                    frozen |= newly
-                    if frozen.all():
+                h_last = t_now - t_old
+                t_reached, y_reached = t_now, y_now
+                r_old = float(np.abs(y_old).max())
+                r_new = float(np.abs(y_now).max())
+                peak = max(peak, r_new)
+                if r_new > escape_norm:
+                    rate = (math.log(r_new) - math.log(r_old)) / h_last if r_old > 0 else 0.0
+                    if math.isnan(t_bound):
+                        t_bound = t_now
+                    L = math.log10(r_new)
+                    last = (L, rate)
+                    if math.floor(L) > decade:
+                        decade, prev, cur = math.floor(L), cur, (L, rate)
+                        esc, _ = classify_growth(prev[0], prev[1], L, rate, t_now)
+                        super_decades = super_decades + 1 if esc else 0
+                    if super_decades >= 2 or not r_new < cap:
+                        esc, T = classify(t_now)
+                        if esc:
+                            status, t_escape = "escaped", T
+                        else:
+                            status = "diverged"
                         break
+                elif not math.isnan(t_bound):
+                    last = (math.log10(r_new) if r_new > 0 else -300.0, -1.0)
                 if nsteps >= max_steps:
-                    raise BudgetExceeded(f"step budget of {max_steps} steps ran out")
+                    raise BudgetExceeded(f"step budget of {max_steps} steps")
                 if _time.perf_counter() > deadline:
-                    raise BudgetExceeded(f"wall-clock budget of {max_wall:g} s ran out")
+                    raise BudgetExceeded("wall-clock budget")
+                if detect_stiff and nsteps - mark_n >= 256:
+                    h_mean = (t_now - mark_t) / (nsteps - mark_n)
+                    mark_t, mark_n = t_now, nsteps
+                    if (tf - t_now) / h_mean > 5000:
+                        text = _stiffness(fun, jac, t_now, y_now, h_mean)
+                        if text:
+                            raise _Stop("stiff", text)
         except BudgetExceeded as exc:
-            status, message = "budget", f"{exc} at t={t_reached:.6g}"
-    if status == "handoff":
-        t_stop, y_stop = stop_state
-        return _RunResult(
-            t_eval,
-            y_out,
-            status,
-            message,
-            t_escape,
-            counter["nfev"],
-            nsteps,
-            t_stop=float(t_stop),
-            y_stop=np.asarray(y_stop, float).reshape(n, m),
-            next_idx=next_idx,
-        )
-    # NaN after the escape time (the frozen values are not a solution)
-    for j in np.flatnonzero(frozen):
-        y_out[:, j, t_eval > t_escape[j]] = np.nan
-    if status != "ok":
-        y_out[:, :, next_idx:] = np.nan
-    elif frozen.any():
-        status = "escaped"
+            status = "budget"
+            message = f"{exc} ran out at t={t_reached:.6g} (of {tf:g})"
+        except _Stop as exc:
+            status, message = exc.status, exc.message
+    reached = status == "ok" or (status == "diverged" and next_idx >= N)
+    if status == "ok" and float(np.abs(y_reached).max()) > escape_norm:
+        status = "diverged"  # still past the bound at the final time: not a transient
+    if status == "diverged" and next_idx >= N:
         message = (
-            f"{int(frozen.sum())} of {m} run(s) escaped (state norm past {escape_norm:g}, or "
-            f"a blow-up faster than the solver can follow); first at "
-            f"t={np.nanmin(t_escape):.6g}"
+            f"diverged: the state norm passed the divergence bound escape_norm="
+            f"{escape_norm:g} at t={t_bound:.6g} and is still past it at the final time "
+            f"(norm {float(np.abs(y_reached).max()):.3g}, growth rate {last[1]:.3g}/s)"
         )
-    return _RunResult(t_eval, y_out, status, message, t_escape, counter["nfev"], nsteps)
-
-
-def _finish_per_run(fun, res: _RunResult, t_eval, remaining_wall: float, common) -> _RunResult:
-    """Continue a handed-over batch with one step size per run (see ``simulate_batch``)."""
-    live = np.isnan(res.t_escape)
-    cols = np.flatnonzero(live)
-    rest = t_eval[res.next_idx :]
-    grid = np.concatenate([[res.t_stop], rest])
-    y_out = res.y.copy()
-
-    def sub(tt, yy, idx):
-        return fun(tt, yy, cols[idx])
-
-    y2, status, message, t_esc2, nfev, iters = integrate_batch(
-        sub, res.y_stop[:, cols], grid, max_wall=max(remaining_wall, 0.01), **common
+    elif status == "diverged":
+        message = (
+            f"diverged: the state norm passed the divergence bound escape_norm="
+            f"{escape_norm:g} at t={t_bound:.6g} and grew without a finite escape time "
+            f"(growth rate {last[1]:.3g}/s, norm {10 ** last[0]:.3g} at t={t_reached:.6g})"
+        )
+    elif status == "escaped":
+        message = (
+            f"escaped: a finite escape time, the state blows up at t={t_escape:.6g} "
+            f"(estimated from the growth rate; norm {np.abs(y_reached).max():.3g} "
+            f"at t={t_reached:.6g})"
+        )
+    elif status == "ok" and peak > escape_norm:
+        message = (
+            f"reached the final time after a large transient (peak norm {peak:.3g}, past "
+            f"escape_norm={escape_norm:g} from t={t_bound:.6g}, then back)"
+        )
+    if not reached:
+        y_out[:, next_idx:] = np.nan
+    return _Single(
+        y_out,
+        status,
+        message,
+        reached,
+        float(t_reached),
+        float(t_escape),
+        float(t_bound),
+        counter[0],
+        nsteps,
+        peak,
     )
-    y_out[:, cols, res.next_idx :] = y2[:, :, 1:]
-    t_escape = res.t_escape.copy()
-    t_escape[cols] = t_esc2
-    for j in np.flatnonzero(~live):
-        y_out[:, j, t_eval > t_escape[j]] = np.nan
-    if status == "ok" and (~np.isnan(t_escape)).any():
-        status = "escaped"
-        message = (
-            f"{int((~np.isnan(t_escape)).sum())} of {t_escape.size} run(s) escaped; first at "
-            f"t={np.nanmin(t_escape):.6g}"
+
+
+def _stiffness(fun, jac, t, y, h_mean) -> str:
+    """Say why the run is stiff, or return "".
+
+    Stiff: the step of an explicit method at its stability limit, ``h * max|eig| > 1``,
+    with no eigenvalue in the right half-plane dominating.
+    """
+    J = _fd_jacobian(fun, t, y)  # cheap; never builds the sympy Jacobian here
+    if J is None:
+        return ""
+    try:
+        lam = np.linalg.eigvals(J)
+    except np.linalg.LinAlgError:
+        return ""
+    rho = float(np.max(np.abs(lam)))
+    if not np.isfinite(rho) or rho * h_mean <= 1.0 or np.max(lam.real) > 0.1 * rho:
+        return ""
+    return (
+        f"stiff at t={t:.4g}: the explicit step is held near h={h_mean:.2g} by an eigenvalue "
+        f"of size {rho:.3g} of the (stable) Jacobian"
+    )
+
+
+def _fd_jacobian(fun, t, y):
+    """Forward-difference Jacobian of ``fun`` at (t, y); None if not finite there."""
+    try:
+        with np.errstate(all="ignore"):
+            f0 = np.asarray(fun(t, y), float)
+            n = y.size
+            J = np.empty((f0.size, n))
+            for j in range(n):
+                h = 1e-7 * max(1.0, abs(y[j]))
+                yp = y.copy()
+                yp[j] += h
+                J[:, j] = (np.asarray(fun(t, yp), float) - f0) / h
+    except (OverflowError, ZeroDivisionError, ValueError, FloatingPointError):
+        return None
+    return J if np.all(np.isfinite(J)) else None
+
+
+def _jacobian_at(fun, jac, t, y):
+    if jac is not None:
+        J = jac(t, y)  # the guarded Jacobian: exact, else finite differences
+        if J is not None and np.all(np.isfinite(J)):
+            return J
+    return _fd_jacobian(fun, t, y)
+
+
+def _guarded_jacobian(exact, fun):
+    """Return the exact Jacobian, with a finite-difference fallback where it is not finite.
+
+    The sympy Jacobian of a right-hand side with a removable singularity (e.g.
+    ``sin(z)/z`` has ``cos z/z - sin z/z**2``) is 0/0 there; the right-hand side
+    itself is guarded (limits), so differencing it gives the right matrix.
+    """
+
+    def jac(t, y):
+        J = None
+        if exact is not None:
+            try:
+                with np.errstate(all="ignore"):
+                    J = exact(t, y)
+                    J = None if J is None else np.asarray(J, float)
+            except (OverflowError, ZeroDivisionError, ValueError, FloatingPointError):
+                J = None
+        if J is None or not np.all(np.isfinite(J)):
+            J2 = _fd_jacobian(fun, t, y)
+            if J2 is None:
+                # central differences step over a singular point
+                J2 = _central_jacobian(fun, t, y)
+            J = J2
+        return J
+
+    return jac
+
+
+def _central_jacobian(fun, t, y):
+    n = y.size
+    J = np.zeros((n, n))
+    for j in range(n):
+        h = 1e-6 * max(1.0, abs(y[j]))
+        yp, ym = y.copy(), y.copy()
+        yp[j] += h
+        ym[j] -= h
+        try:
+            with np.errstate(all="ignore"):
+                col = (np.asarray(fun(t, yp), float) - np.asarray(fun(t, ym), float)) / (2 * h)
+        except (OverflowError, ZeroDivisionError, ValueError, FloatingPointError):
+            col = np.zeros(n)
+        J[:, j] = np.where(np.isfinite(col), col, 0.0)
+    return J
+
+
+# ------------------------------------------------------------------ accuracy check
+def _check_grid(N: int) -> np.ndarray:
+    return np.unique(np.linspace(0, N - 1, min(N, 41)).round().astype(int))
+
+
+def _tol_scale(y, rtol, atol):
+    """Return the requested tolerance per state: atol + rtol * max_t |x_i| (y of shape (n, N))."""
+    with np.errstate(all="ignore"):
+        return _TOL_FACTOR * (atol + rtol * np.nanmax(np.abs(y), axis=-1))
+
+
+def _max_diff(a, b):
+    with np.errstate(all="ignore"):
+        return np.abs(a - b).max(axis=-1)  # per state
+
+
+def _agree_escape(a: _Single, b: _Single) -> bool:
+    ta, tb = a.t_escape, b.t_escape
+    return a.status == b.status == "escaped" and abs(ta - tb) <= 1e-3 * max(abs(ta), 1e-3) + 1e-9
+
+
+def _checked(run, t_eval, rtol, atol):
+    """Solve with ``run(rtol, atol, times) -> _Single`` and check the answer a posteriori.
+
+    The check re-solves at 10x tighter tolerances on 41 of the output times (no
+    dense output on the full grid, so it is cheap): |main - tight| estimates the
+    main run's error directly (the tight run is the more accurate one). If it is
+    above the requested tolerance, or the two end differently, the run is
+    re-solved at 100x tighter tolerances on the full grid and that run is
+    returned, checked against the 10x one. Returns
+    ``(result, status, note, error_estimate)``.
+    """
+    main = run(rtol, atol, t_eval)
+    if main.status not in ("ok", "diverged", "escaped") or (
+        main.status == "diverged" and not main.reached
+    ):
+        return main, main.status, "", math.nan
+    idx = _check_grid(t_eval.size)
+    r1, a1 = max(rtol / 10, _MIN_RTOL), atol / 10
+    c1 = run(r1, a1, t_eval[idx])
+    if c1.status == "budget":
+        return main, "budget", "the accuracy check ran out of time", math.nan
+    if main.status == "escaped":
+        if _agree_escape(main, c1):
+            return main, "escaped", "", math.nan
+    elif main.reached and c1.status == main.status and c1.reached:
+        est = _max_diff(main.y[:, idx], c1.y)
+        if np.all(est <= _tol_scale(main.y, rtol, atol)):
+            note = (
+                f"estimated error {est.max():.2g} (max |x - x'| over {idx.size} times, x' "
+                f"re-solved at rtol={r1:g}) within 10 (atol + rtol max|x_i|)"
+            )
+            return main, main.status, note, float(est.max())
+    # the main run is off: re-solve tighter on the full grid, checked against c1
+    r2, a2 = max(rtol / 100, _MIN_RTOL), atol / 100
+    c2 = run(r2, a2, t_eval)
+    if c2.status == "budget":
+        return main, "budget", "the accuracy check ran out of time", math.nan
+    if c2.status == "escaped" and _agree_escape(c1, c2):
+        return c2, "escaped", f"(re-solved at rtol={r2:g})", math.nan
+    if c2.status == c1.status and c2.reached and c1.reached:
+        est = _max_diff(c2.y[:, idx], c1.y)
+        if np.all(est <= _tol_scale(c2.y, rtol, atol)):
+            off = _max_diff(main.y[:, idx], c1.y).max() if main.reached else math.inf
+            note = (
+                f"rtol={rtol:g} alone was not enough (off by {off:.2g}): "
+                f"re-solved at rtol={r2:g}; estimated error {est.max():.2g}"
+            )
+            return c2, c2.status, note, float(est.max())
+        note = (
+            f"inaccurate: estimated error {est.max():.2g} above the requested tolerance even "
+            f"re-solved at rtol={r2:g}; try method='Radau', a smaller max_step, or a shorter "
+            "horizon"
         )
-    return _RunResult(t_eval, y_out, status, message, t_escape, res.nfev + nfev, res.nsteps + iters)
+        return c2, "inaccurate", note, float(est.max())
+    return c2, c2.status, f"(the status of the re-solve at rtol={r2:g})", math.nan
 
 
 def _evaluate_outputs(system, t, x, u_const, u_fn, pvals):
@@ -433,7 +732,152 @@ def _evaluate_outputs(system, t, x, u_const, u_fn, pvals):
     return res
 
 
-# ---------------------------------------------------------------------------- public API
+class _SwitchStiff(Exception):
+    pass
+
+
+def _rhs_for(system, u_const, u_fn, pvals):
+    """Return ``(g, describe, raw_g)`` for one run: g(t, x) (fast), describe(t, x) -> str."""
+    nf = system.numeric_rhs()
+    raw = nf.flat
+    n_in = system.n_inputs
+    names = system.state_names
+    p_tuple = tuple(pvals)
+
+    def call_u(t_, x):
+        try:
+            val = u_fn(t_, x.copy())
+        except Exception as exc:  # user code: report its text, never crash
+            raise _Stop(
+                "error", f"the input u(t, x) raised {type(exc).__name__}: {exc} at t={t_:.6g}"
+            ) from exc
+        try:
+            arr = np.asarray(val, dtype=float).reshape(-1)
+        except (TypeError, ValueError):
+            raise _Stop("error", f"the input u(t, x) returned {val!r} at t={t_:.6g}") from None
+        if arr.size != n_in:
+            raise _Stop(
+                "error",
+                f"the input u(t, x) must return {n_in} value(s) (shape ({n_in},)), got "
+                f"{np.shape(val)} at t={t_:.6g}",
+            )
+        return arr
+
+    if u_fn is None:
+        g = nf.bind(u_const, p_tuple)
+        uvals = () if u_const is None else tuple(np.asarray(u_const, float))
+    else:
+
+        def g(t_, x):
+            return np.asarray(raw(t_, *x, *call_u(t_, x), *p_tuple), float)
+
+    def describe(t_, x):
+        xs = np.array2string(np.asarray(x), precision=4)
+        if u_fn is not None:
+            uu = call_u(t_, x)
+            if not np.all(np.isfinite(uu)):
+                return f"the input u(t, x) is not finite at t={t_:.6g}: u={uu}, x={xs}"
+            uv = tuple(uu)
+        else:
+            uv = uvals
+        with np.errstate(all="ignore"):
+            try:
+                vals = [float(v) for v in raw(t_, *x, *uv, *p_tuple)]
+            except (TypeError, ValueError, ArithmeticError) as exc:
+                return f"the right-hand side raised {type(exc).__name__}: {exc} at t={t_:.6g}"
+        bad = [(nm, v) for nm, v in zip(names, vals, strict=True) if not math.isfinite(v)]
+        if bad:
+            nm, v = bad[0]
+            return f"the right-hand side d{nm}/dt = {v} is not finite at t={t_:.6g}, x={xs}"
+        return ""
+
+    return g, describe, call_u
+
+
+def _budget_hint(max_wall, max_steps) -> str:
+    return (
+        f"; to go further pass a larger max_wall (now {max_wall:g} s) or max_steps (now "
+        f"{max_steps}), a shorter t, a looser rtol, or method='Radau' if the system is stiff"
+    )
+
+
+def _solve_single(
+    system,
+    x0,
+    t_eval,
+    pvals,
+    u_const,
+    u_fn,
+    *,
+    method,
+    rtol,
+    atol,
+    escape_norm,
+    max_steps,
+    max_step,
+    deadline,
+    max_wall,
+):
+    """One checked run. Returns ``(single, status, message, estimate, note, method)``."""
+    g, describe, call_u = _rhs_for(system, u_const, u_fn, pvals)
+    exact = None
+    if u_fn is None:
+        built = []
+
+        def exact(t_, y):
+            # built on first use (implicit methods, stiffness probe); finite differences
+            # where sympy cannot print the Jacobian
+            if not built:
+                try:
+                    built.append(system.numeric_jacobian().bind(u_const, tuple(pvals)))
+                except Exception:  # noqa: BLE001 - any printing failure: fall back
+                    built.append(None)
+            return None if built[0] is None else built[0](t_, y)
+
+    jac = _guarded_jacobian(exact, g)
+
+    def make_run(meth, stiff_ok):
+        def run(rt, at, times):
+            res = _integrate(
+                g,
+                x0,
+                times,
+                method=meth,
+                rtol=rt,
+                atol=at,
+                escape_norm=escape_norm,
+                max_steps=max_steps,
+                deadline=deadline,
+                jac=jac,
+                max_step=max_step,
+                describe=describe,
+                detect_stiff=stiff_ok and meth in _EXPLICIT,
+            )
+            if res.status == "stiff":
+                raise _SwitchStiff(res.message)
+            return res
+
+        return run
+
+    prefix = ""
+    try:
+        res, status, note, est = _checked(make_run(method, True), t_eval, rtol, atol)
+    except _SwitchStiff as exc:
+        prefix = f"{exc}: switched from {method} to Radau; "
+        method = "Radau"
+        res, status, note, est = _checked(make_run(method, False), t_eval, rtol, atol)
+    if status == "budget":
+        if res.status != "budget":
+            message = f"reached the final time, but {note}" + _budget_hint(max_wall, max_steps)
+        else:
+            message = res.message + _budget_hint(max_wall, max_steps)
+    elif status == "inaccurate":
+        message = note
+    else:
+        message = res.message + (f"; {note}" if note else "")
+    return res, status, prefix + message, est, note, method
+
+
 def simulate(
     system: SymbolicSystem,
     x0,
@@ -446,7 +890,7 @@ def simulate(
     atol: float = 1e-10,
     escape_norm: float = 1e6,
     max_steps: int = 100_000,
-    max_wall: float = 30.0,
+    max_wall: float = _DEFAULT_WALL,
     max_step: float = np.inf,
     n_points: int = 501,
 ) -> Trajectory:
@@ -459,35 +903,44 @@ def simulate(
     x0 : array_like, shape (n,)
         Initial state.
     t : float, pair, or array
-        Final time (from 0), ``(t0, t_final)``, or the increasing output times.
+        Final time (from 0), ``(t0, t_final)`` with ``t_final > t0``, or the
+        increasing output times.
     params : mapping, optional
-        Parameter values by name (defaults otherwise; each checked against its range).
+        Parameter values, keyed by name, sympy symbol or :class:`Parameter`
+        (defaults otherwise; each checked against its range).
     u : array_like or callable, optional
-        For systems with inputs: a constant input ``(n_inputs,)`` or ``u(t, x)``.
+        For systems with inputs: a constant input ``(n_inputs,)`` or ``u(t, x)``
+        returning ``(n_inputs,)``. An exception or a NaN from ``u`` ends the run
+        with status ``"error"`` and says so.
     method : str
         One of ``RK23, RK45, DOP853, Radau, BDF, LSODA`` (scipy). Radau, BDF and
-        LSODA get the exact Jacobian from sympy when ``u`` is not a callable.
+        LSODA get the exact Jacobian from sympy when ``u`` is not a callable
+        (finite differences where it is not finite, and for a callable ``u``).
+        An explicit method on a stiff problem is replaced by Radau (the message
+        says so).
     rtol, atol : float
-        Tolerances (tight by default).
+        Tolerances (tight by default). ``ok`` means the estimated error of every
+        state is below ``atol + rtol * max_t |x_i(t)|``.
     escape_norm : float
-        Norm beyond which the run counts as escaped.
+        Divergence bound: past it the run is watched (up to ``escape_norm * 1e6``)
+        and, if it keeps growing, classified as a finite escape or a divergence;
+        a transient that comes back is integrated.
     max_steps : int
         Step budget.
     max_wall : float
-        Wall-clock budget in seconds: the run ends with status ``"budget"``
-        rather than hang. The default (30 s) only catches runaway runs; a live
-        panel passes a much smaller one. Results never depend on it unless it
-        runs out, and then the status says so.
+        Wall-clock budget in seconds (10 s by default, accuracy check included):
+        the run ends with status ``"budget"`` rather than hang, and the message
+        says what to change. Results never depend on it unless it runs out.
     max_step : float
-        Largest step the solver may take.
+        Largest step the solver may take (``inf`` by default).
     n_points : int
-        Number of output times when ``t`` is a final time or a pair.
+        Number of output times (>= 2) when ``t`` is a final time or a pair.
 
     Returns
     -------
     Trajectory
         With ``x`` of shape (n, N); after an escape, ``t`` and ``x`` end at the
-        escape time.
+        escape time; ``error_estimate`` and ``accuracy`` from the check.
 
     Examples
     --------
@@ -498,57 +951,43 @@ def simulate(
     >>> tr = simulate(SymbolicSystem([x], [-a.symbol * x], params=[a]), [2.0], 1.0, {"a": 2.0})
     >>> round(float(tr.x[0, -1]), 8) == round(2 * float(np.exp(-2.0)), 8)
     True
+    >>> simulate(SymbolicSystem([x], [-x]), [1.0], 1.0, u=None, max_step=0.1).status
+    'ok'
     """
     _require_kind(system, "continuous", "simulate")
-    _check_common(method, rtol, atol, escape_norm, max_steps, max_wall)
+    _check_common(method, rtol, atol, escape_norm, max_steps, max_wall, max_step)
     x0 = finite_array(x0, "x0", shape=(system.n_states,))
     t_eval = _time_grid(t, n_points)
     pvals = system.resolve_params(params)
     u_const, u_fn = _input_callable(system, u)
-    nf = system.numeric_rhs()
     start = _time.perf_counter()
-    if u_fn is None:
-        g = nf.bind(u_const, pvals)
-        jac = None
-        if method in ("Radau", "BDF", "LSODA"):
-            jg = system.numeric_jacobian().bind(u_const, pvals)
-
-            def jac(t_, y):
-                return jg(t_, y)
-
-    else:
-        raw = nf._fn
-
-        def g(t_, x):
-            return np.asarray(raw(t_, *x, *np.asarray(u_fn(t_, x), float), *pvals), float)
-
-        jac = None
-    res = _integrate(
-        g,
-        x0[:, None],
+    if u_fn is not None:
+        _check_u_shape(system, u_fn, t_eval[0], x0)
+    res, status, message, est, note, method_used = _solve_single(
+        system,
+        x0,
         t_eval,
+        pvals,
+        u_const,
+        u_fn,
         method=method,
         rtol=rtol,
         atol=atol,
         escape_norm=escape_norm,
         max_steps=max_steps,
-        max_wall=max_wall,
-        jac=jac,
         max_step=max_step,
+        deadline=start + max_wall,
+        max_wall=max_wall,
     )
-    t_out, x_out = res.t, res.y[:, 0, :]
+    t_out, x_out = t_eval, res.y
     t_escape = None
-    if res.status == "escaped":
-        t_escape = float(res.t_escape[0])
-        keep = t_out < t_escape
+    if status == "escaped":
+        t_escape = float(res.t_escape)
+        keep = (t_out < t_escape) & np.all(np.isfinite(x_out), axis=0)
         last = x_out[:, keep][:, -1:] if keep.any() else x0[:, None]
         t_out = np.append(t_out[keep], t_escape)
         x_out = np.hstack([x_out[:, keep], last * np.nan])
-        res.message = (
-            f"the state escaped at t={t_escape:.6g} (norm past {escape_norm:g}, or growing "
-            "faster than the solver can follow): a finite escape time or a divergence"
-        )
-    elif res.status != "ok":
+    elif not res.reached:
         keep = np.all(np.isfinite(x_out), axis=0)
         t_out, x_out = t_out[keep], x_out[:, keep]
     outputs = _evaluate_outputs(system, t_out, x_out, u_const, u_fn, pvals)
@@ -557,14 +996,139 @@ def simulate(
         x=x_out,
         state_names=system.state_names,
         outputs=outputs,
-        status=res.status,
-        message=res.message,
+        status=status,
+        message=message,
         t_escape=t_escape,
         nfev=res.nfev,
         nsteps=res.nsteps,
         wall_time=_time.perf_counter() - start,
-        method=method,
+        method=method_used,
+        t_reached=res.t_reached,
+        t_bound=None if math.isnan(res.t_bound) else res.t_bound,
+        error_estimate=None if math.isnan(est) else est,
+        accuracy=note,
     )
+
+
+def _check_u_shape(system, u_fn, t0, x0):
+    """Check that a callable input returns one value per input, before integrating."""
+    try:
+        val = u_fn(float(t0), x0.copy())
+    except Exception:  # reported with its text by the run itself
+        return
+    try:
+        arr = np.asarray(val, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"u(t, x) must return numbers, got {val!r}") from None
+    if arr.size != system.n_inputs or arr.ndim > 1:
+        raise ValueError(
+            f"u(t, x) must return an array of shape ({system.n_inputs},) (one value per input "
+            f"{list(map(str, system.inputs))}), got shape {arr.shape}"
+        )
+
+
+def _batch_fun(system, u_const, pvals, m):
+    g = system.numeric_rhs().bind(
+        u_const if u_const is None or np.ndim(u_const) == 1 else None, tuple(pvals)
+    )
+    if u_const is not None and np.ndim(u_const) == 2:
+        raw, u_rows = system.numeric_rhs().flat, np.asarray(u_const)
+        p_tuple = tuple(pvals)
+
+        def fun(tt, yy, cols):
+            return np.array(np.broadcast_arrays(*raw(tt, *yy, *u_rows[:, cols], *p_tuple)))
+
+    else:
+
+        def fun(tt, yy, cols):
+            return g(tt, yy)
+
+    return fun
+
+
+def _batch_checked(fun, X0, t_eval, rtol, atol, common):
+    """Per-run DP45 with the per-run accuracy check of :func:`_checked`."""
+    n, m = X0.shape
+
+    def run(rt, at, times, cols):
+        def sub(tt, yy, idx):
+            return fun(tt, yy, cols[idx])
+
+        return integrate_batch(sub, X0[:, cols], times, rtol=rt, atol=at, **common)
+
+    everyone = np.arange(m)
+    main = run(rtol, atol, t_eval, everyone)
+    y = main.y.copy()
+    codes = main.codes.copy()
+    reached = main.reached.copy()
+    t_escape, t_bound, t_reached = main.t_escape.copy(), main.t_bound.copy(), main.t_reached.copy()
+    messages = dict(main.messages)
+    status = np.array([CODES[c] for c in codes], dtype=object)
+    est = np.full(m, np.nan)
+    nfev = main.nfev
+    budget_message = main.budget_message
+    tol = _tol_scale(y, rtol, atol)  # (n, m)
+    # escaped runs are not checked here (their escape time is an estimate, and per-run
+    # steps cannot report a false escape caused by other runs)
+    cand = np.flatnonzero(((codes == 1) | (codes == 3)) & reached)
+    idx = _check_grid(t_eval.size)
+    pending = np.zeros(m, dtype=bool)
+    r1, a1 = max(rtol / 10, _MIN_RTOL), atol / 10
+    c1 = None
+    if cand.size:
+        c1 = run(r1, a1, t_eval[idx], cand)
+        nfev += c1.nfev
+        d = _max_diff(y[:, cand][:, :, idx], c1.y)  # (n, k): estimates the main run's error
+        good = (c1.codes == codes[cand]) & c1.reached & np.all(d <= tol[:, cand], axis=0)
+        est[cand[good]] = d.max(axis=0)[good]
+        pending[cand[~good]] = True
+        unchecked = cand[c1.codes == 0]
+        pending[unchecked] = False
+        status[unchecked] = "unfinished"
+        if c1.budget_message:
+            budget_message = budget_message or f"{c1.budget_message} (in the accuracy check)"
+    cols = np.flatnonzero(pending)
+    if cols.size:
+        # off: re-solve those runs 100x tighter on the full grid, checked against c1
+        r2, a2 = max(rtol / 100, _MIN_RTOL), atol / 100
+        c2 = run(r2, a2, t_eval, cols)
+        nfev += c2.nfev
+        loc = np.searchsorted(cand, cols)
+        ref = c1.y[:, loc]
+        d = _max_diff(c2.y[:, :, idx], ref)
+        same = (c2.codes == c1.codes[loc]) & c2.reached & c1.reached[loc]
+        agree = same & np.all(d <= _tol_scale(c2.y, rtol, atol), axis=0)
+        y[:, cols] = c2.y
+        codes[cols], reached[cols] = c2.codes, c2.reached
+        t_escape[cols], t_bound[cols], t_reached[cols] = c2.t_escape, c2.t_bound, c2.t_reached
+        status[cols] = [CODES[c] for c in c2.codes]
+        est[cols] = np.where(same, d.max(axis=0), np.nan)
+        for j_local, j in enumerate(cols):
+            if j_local in c2.messages:
+                messages[int(j)] = c2.messages[j_local]
+        pending[cols] = ~agree & c2.reached & np.isin(c2.codes, (1, 3))
+    status[np.flatnonzero(pending)] = "inaccurate"
+    for j, c in enumerate(codes):
+        if c == 4 and j in main.messages and j not in messages:
+            messages[j] = main.messages[j]
+    return (
+        y,
+        status,
+        t_escape,
+        t_bound,
+        t_reached,
+        est,
+        messages,
+        nfev,
+        main.iterations,
+        budget_message,
+    )
+
+
+def _name_runs(cols, m) -> str:
+    shown = ", ".join(str(int(j)) for j in cols[:8])
+    more = ", ..." if cols.size > 8 else ""
+    return f"run{'s' if cols.size > 1 else ''} {shown}{more} ({cols.size} of {m})"
 
 
 def simulate_batch(
@@ -579,25 +1143,23 @@ def simulate_batch(
     atol: float = 1e-8,
     escape_norm: float = 1e6,
     max_steps: int = 100_000,
-    max_wall: float = 30.0,
+    max_wall: float = _DEFAULT_WALL,
     max_step: float = np.inf,
     n_points: int = 201,
 ) -> Trajectory:
-    """Simulate many initial states at once, vectorised over the batch.
+    """Simulate many initial states at once, with the error controlled per run.
 
     The ``method`` chooses how:
 
-    ``"auto"`` (default)
-        scipy's RK45 on the stacked batch with one shared step size (fastest for
-        smooth batches), handing over to ``"DP45"`` from the current state as
-        soon as some run starts to blow up.
-    ``"DP45"``
+    ``"auto"`` (default), ``"DP45"`` or ``"RK45"``
         Dormand-Prince 5(4) (scipy's RK45 tableau) with **one adaptive step size
-        per run**, all runs advanced together with numpy: a run that escapes
-        stops on its own and does not slow the others down.
-    ``"RK45"``, ``"DOP853"``, ...
-        a scipy method on the stacked batch with one shared step size, set by the
-        hardest run (slow when runs escape).
+        and one error norm per run**, all runs advanced together with numpy: a
+        run's accuracy does not depend on the rest of the batch, and a run that
+        escapes or fails stops on its own without slowing the others.
+    ``"DOP853"``, ``"Radau"``, ...
+        the scipy method run by run, exactly as :func:`simulate` (slower).
+
+    Every run gets the a-posteriori accuracy check of :func:`simulate`.
 
     Parameters
     ----------
@@ -613,8 +1175,11 @@ def simulate_batch(
     Returns
     -------
     Trajectory
-        ``x`` of shape (n, m, N) with NaN after escapes, ``escaped`` (m,) and
-        ``t_escape`` (m,) arrays; ``status`` is ``"escaped"`` if any run escaped.
+        ``x`` of shape (n, m, N) with NaN after a run stopped; per-run arrays
+        ``run_status`` (``ok, escaped, diverged, inaccurate, error, unfinished``),
+        ``escaped``, ``t_escape``, ``t_bound``, ``t_reached`` and
+        ``error_estimate``; ``status`` summarises (the worst run) and
+        ``message`` names the runs that did not end ``ok``.
 
     Examples
     --------
@@ -622,10 +1187,14 @@ def simulate_batch(
     >>> from nlctrl_helpers.core.systems import SymbolicSystem
     >>> x = sp.Symbol("x")
     >>> tr = simulate_batch(SymbolicSystem([x], [x**2]), [[-1.0, 0.5, 1.0]], 1.5)
-    >>> tr.escaped.tolist(), tr.status
-    ([False, False, True], 'escaped')
+    >>> tr.escaped.tolist(), tr.status, tr.run_status.tolist()
+    ([False, False, True], 'escaped', ['ok', 'ok', 'escaped'])
     """
     _require_kind(system, "continuous", "simulate_batch")
+    if not isinstance(method, str) or method not in ("auto", "DP45", *_METHODS):
+        raise ValueError(
+            f"method must be one of {['auto', 'DP45', *sorted(_METHODS)]}, got {method!r}"
+        )
     _check_common(
         "RK45" if method in ("DP45", "auto") else method,
         rtol,
@@ -633,6 +1202,7 @@ def simulate_batch(
         escape_norm,
         max_steps,
         max_wall,
+        max_step,
     )
     X0 = finite_array(X0, "X0", ndim=2)
     if X0.shape[0] != system.n_states:
@@ -655,55 +1225,125 @@ def simulate_batch(
         u_const, _ = _input_callable(system, u)
     t_eval = _time_grid(t, n_points)
     pvals = system.resolve_params(params)
-    g = system.numeric_rhs().bind(u_const, pvals)
     start = _time.perf_counter()
-    if u_const is not None and np.ndim(u_const) == 2:
-        raw, u_rows = system.numeric_rhs()._fn, np.asarray(u_const)
-
-        def fun(tt, yy, cols):
-            return np.array(np.broadcast_arrays(*raw(tt, *yy, *u_rows[:, cols], *pvals)))
-
-    else:
-
-        def fun(tt, yy, cols):
-            return g(tt, yy)
-
-    common = dict(
-        rtol=rtol, atol=atol, escape_norm=escape_norm, max_steps=max_steps, max_step=max_step
-    )
-    if method == "DP45":
-        res = _RunResult(t_eval, *integrate_batch(fun, X0, t_eval, max_wall=max_wall, **common))
-    else:
-        res = _integrate(
-            g,
-            X0,
-            t_eval,
-            method="RK45" if method == "auto" else method,
-            max_wall=max_wall,
-            handoff=method == "auto",
-            **common,
+    deadline = start + max_wall
+    if method in ("auto", "DP45", "RK45"):
+        fun = _batch_fun(system, u_const, pvals, m)
+        common = dict(
+            escape_norm=escape_norm, max_steps=max_steps, max_step=max_step, deadline=deadline
         )
-        if res.status == "handoff":
-            res = _finish_per_run(
-                fun, res, t_eval, max_wall - (_time.perf_counter() - start), common
+        (y, status, t_escape, t_bound, t_reached, est, messages, nfev, nsteps, budget_message) = (
+            _batch_checked(fun, X0, t_eval, rtol, atol, common)
+        )
+    else:
+        y = np.full((system.n_states, m, t_eval.size), np.nan)
+        status = np.array(["unfinished"] * m, dtype=object)
+        t_escape, t_bound, est = np.full(m, np.nan), np.full(m, np.nan), np.full(m, np.nan)
+        t_reached = np.full(m, float(t_eval[0]))
+        messages, nfev, nsteps, budget_message = {}, 0, 0, ""
+        for j in range(m):
+            if _time.perf_counter() > deadline:
+                budget_message = "wall-clock budget ran out"
+                break
+            uj = u_const if u_const is None or np.ndim(u_const) == 1 else u_const[:, j]
+            res, st, msg, e, _, _ = _solve_single(
+                system,
+                X0[:, j],
+                t_eval,
+                pvals,
+                uj,
+                None,
+                method=method,
+                rtol=rtol,
+                atol=atol,
+                escape_norm=escape_norm,
+                max_steps=max_steps,
+                max_step=max_step,
+                deadline=deadline,
+                max_wall=max_wall,
             )
-    escaped = ~np.isnan(res.t_escape)
+            y[:, j] = res.y
+            if st == "escaped":
+                y[:, j, t_eval > res.t_escape] = np.nan
+            status[j] = "unfinished" if st == "budget" else st
+            t_escape[j] = res.t_escape if st == "escaped" else np.nan
+            t_bound[j], t_reached[j], est[j] = res.t_bound, res.t_reached, e
+            nfev, nsteps = nfev + res.nfev, max(nsteps, res.nsteps)
+            if st == "error":
+                messages[j] = msg
+            if st == "budget":
+                budget_message = msg
+    status = np.asarray(status, dtype=object)
+    run_status = status.astype(str)
+    escaped = run_status == "escaped"
+    unfinished = run_status == "unfinished"
+    if unfinished.any():
+        escaped = np.ma.MaskedArray(escaped, mask=unfinished)
+    t_escape = np.where(run_status == "escaped", t_escape, np.nan)
+    parts = []
+    for kind in ("error", "unfinished", "inaccurate", "escaped", "diverged"):
+        cols = np.flatnonzero(run_status == kind)
+        if not cols.size:
+            continue
+        text = f"{_name_runs(cols, m)} {kind}"
+        if kind == "escaped":
+            text += f" (finite escape time; first at t={np.nanmin(t_escape[cols]):.6g})"
+        elif kind == "diverged":
+            text += (
+                f" (norm past escape_norm={escape_norm:g}, first at "
+                f"t={np.nanmin(t_bound[cols]):.6g}, growing without a finite escape time)"
+            )
+        elif kind == "error":
+            text += f": run {int(cols[0])}: {messages.get(int(cols[0]), 'failed')}"
+        elif kind == "unfinished":
+            text += (
+                f" ({budget_message or 'budget ran out'}; reached t={t_reached[cols].min():.6g} "
+                f"of {t_eval[-1]:g}{_budget_hint(max_wall, max_steps)})"
+            )
+        elif kind == "inaccurate":
+            text += (
+                " (the error estimate stays above the requested tolerance even re-solved "
+                "tighter; try a smaller max_step or simulate(..., method='Radau'))"
+            )
+        parts.append(text)
+    overall = "ok"
+    for kind, st in (
+        ("error", "error"),
+        ("unfinished", "budget"),
+        ("inaccurate", "inaccurate"),
+        ("escaped", "escaped"),
+        ("diverged", "diverged"),
+    ):
+        if (run_status == kind).any():
+            overall = st
+            break
+    if overall == "ok":
+        with np.errstate(all="ignore"):
+            worst = np.nanmax(est) if np.isfinite(est).any() else np.nan
+        message = f"all {m} runs reached the final time; largest estimated error {worst:.2g}"
+    else:
+        message = "; ".join(parts)
     outputs = {}
     if system.outputs and (u_const is None or np.ndim(u_const) == 1):
-        outputs = _evaluate_outputs(system, res.t, res.y, u_const, None, pvals)
+        outputs = _evaluate_outputs(system, t_eval, y, u_const, None, pvals)
     return Trajectory(
-        t=res.t,
-        x=res.y,
+        t=t_eval,
+        x=y,
         state_names=system.state_names,
         outputs=outputs,
-        status=res.status,
-        message=res.message,
-        t_escape=res.t_escape,
+        status=overall,
+        message=message,
+        t_escape=t_escape,
         escaped=escaped,
-        nfev=res.nfev,
-        nsteps=res.nsteps,
+        nfev=nfev,
+        nsteps=nsteps,
         wall_time=_time.perf_counter() - start,
-        method=method,
+        method="DP45" if method in ("auto", "DP45", "RK45") else method,
+        run_status=run_status,
+        t_reached=t_reached,
+        t_bound=t_bound,
+        error_estimate=est,
+        accuracy="per run: re-solved at 10x looser (and where needed tighter) tolerances",
     )
 
 
@@ -800,26 +1440,27 @@ def simulate_sampled(
             break
         res = _integrate(
             nf.bind(u_k, pvals),
-            x_k[:, None],
+            x_k,
             grid,
             method=method,
             rtol=rtol,
             atol=atol,
             escape_norm=escape_norm,
             max_steps=100_000,
-            max_wall=remaining,
+            deadline=deadline,
         )
         nfev += res.nfev
         nsteps += res.nsteps
-        seg = res.y[:, 0, 1:]
+        seg = res.y[:, 1:]
         ts.append(grid[1:])
         xs.append(seg)
         us.append(np.repeat(u_k[:, None], grid.size - 1, axis=1))
         if res.status != "ok":
             status, message = res.status, res.message
             if res.status == "escaped":
-                t_escape = float(res.t_escape[0])
-            break
+                t_escape = float(res.t_escape)
+            if not res.reached:
+                break
         x_k = seg[:, -1]
     t_out = np.concatenate(ts)
     x_out = np.hstack(xs)
@@ -907,7 +1548,7 @@ def iterate_map(
     nf = system.numeric_rhs()
     g = nf.bind(u_const, pvals) if u_fn is None else None
     # with a callable input: bind the parameters once, pass u per step (scalar fast path)
-    step_fn = nf._fn_scalar if nf._fn_scalar is not None else nf._fn
+    step_fn = nf._fn_scalar if nf._fn_scalar is not None else nf.flat
     pfloat = [float(v) for v in pvals]
     out = np.full((system.n_states, m, n_steps + 1), np.nan)
     out[:, :, 0] = X

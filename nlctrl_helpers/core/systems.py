@@ -106,14 +106,24 @@ class Parameter:
         --------
         >>> Parameter("gamma", 1.0, 0.01, 1.99).validate(2.5)
         2.5
-        >>> Parameter("gamma", 1.0, 0.01, 1.99, strict=True).validate(2.5)
+        >>> Parameter("gamma", 1.0, 0.01, 1.99, strict=True).validate(2.5)  # doctest: +ELLIPSIS
         Traceback (most recent call last):
         ...
-        ValueError: gamma must be in [0.01, 1.99], got 2.5
+        ValueError: gamma must be in [0.01, 1.99], got 2.5 (the range of parameter gamma; ...
         """
-        if self.strict:
+        if not self.strict:
+            return finite_scalar(value, self.name)
+        try:
             return finite_scalar(value, self.name, low=self.low, high=self.high)
-        return finite_scalar(value, self.name)
+        except ValueError as exc:
+            if "must be in" not in str(exc):
+                raise
+            raise ValueError(
+                f"{exc} (the range of parameter {self.name} is its domain: strict=True; to "
+                f"go outside it, substitute the value, system.subs({{{self.name!r}: value}}), "
+                f"or give the design a Parameter({self.name!r}, default, low, high) with a "
+                "wider range)"
+            ) from None
 
 
 def _as_symbols(items, what: str) -> tuple[sp.Symbol, ...]:
@@ -296,7 +306,7 @@ class SymbolicSystem:
         >>> s.resolve_params({"a": 1.5})
         (1.5,)
         """
-        params = dict(params or {})
+        params = self._params_by_name(params)
         names = {p.name for p in self.params}
         extra = set(params) - names
         if extra:
@@ -304,6 +314,32 @@ class SymbolicSystem:
         return tuple(
             p.validate(params[p.name]) if p.name in params else p.default for p in self.params
         )
+
+    @staticmethod
+    def _params_by_name(params) -> dict:
+        """Normalise a params mapping: keys may be names, sympy symbols or Parameters."""
+        if params is None:
+            return {}
+        if not isinstance(params, Mapping):
+            raise ValueError(
+                "params must be a mapping {name: value} (names, sympy symbols or Parameter "
+                f"objects as keys), got a {type(params).__name__}: {params!r}"
+            )
+        out = {}
+        for key, value in params.items():
+            if isinstance(key, Parameter):
+                key = key.name
+            elif isinstance(key, sp.Symbol):
+                key = str(key)
+            elif not isinstance(key, str):
+                raise ValueError(
+                    f"params keys must be parameter names (str), sympy symbols or Parameter "
+                    f"objects, got {key!r}"
+                )
+            if key in out:
+                raise ValueError(f"params gives parameter {key!r} twice")
+            out[key] = value
+        return out
 
     # --------------------------------------------------------------- building
     def close_loop(

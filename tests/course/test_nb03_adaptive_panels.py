@@ -23,7 +23,7 @@ def test_mrac_panel_k_converges_only_with_excitation():
 def test_scheduling_panel_draws_a_diverging_run_and_reuses_simulations():
     panel = scheduling_panel(backend="image")
     panel.set(controller="fixed, designed at 2 kPa")
-    assert panel.ok and panel.status.startswith("diverged: escaped at t =")
+    assert panel.ok and panel.status.startswith("diverged: past the escape bound at t =")
     theta = panel.artists[0].get_ydata()
     assert np.isfinite(theta).sum() > 10  # drawn up to the escape
     assert fly("fixed", 2.0) is fly("fixed", 2.0)
@@ -38,5 +38,7 @@ def test_second_order_panel_switches_law():
     assert panel.ok and not np.allclose(before, after)
     assert abs(after[-1] + 1) < 0.05  # theta1 -> theta1* = a1 - 2 = -1
     panel.set(law="MIT rule", gamma=40.0, A=3.0)
-    assert panel.ok and panel.status.startswith("diverged")
+    # gamma = 40: formerly reported as an escape; the norm passes 1e3 only on a transient
+    # that comes back (or not at all at this horizon), so the panel draws it as a run
+    assert panel.ok
     panel.close()

@@ -57,7 +57,7 @@ def test_schedule_beats_fixed_gains_and_has_no_feedback_from_performance():
     sched = fly("interpolate")
     low = fly("fixed", 2.0)
     high = fly("fixed", 40.0)
-    assert sched.ok and high.ok and low.status == "escaped"
+    assert sched.ok and high.ok and low.status == "diverged"  # exponential, no finite escape
     assert tracking_rms(sched) < 0.3 * tracking_rms(high)
     # a weaker elevator: same gains, the schedule does not notice, tracking degrades
     weak = fly("interpolate", params={"eta": 0.4})

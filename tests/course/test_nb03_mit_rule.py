@@ -64,8 +64,10 @@ def test_threshold_by_bisection_agrees_with_floquet_and_scales_like_one_over_a_s
 
 
 def test_large_gain_and_amplitude_escape():
+    # past escape_norm = 1e3 for good (diverged: no finite escape time), verdict "escaped"
     res = classify_run(mit_rule_system("sine"), {"gamma": 40.0, "A": 3.0}, horizon=60.0)
     assert res.verdict == "escaped" and res.ratio == float("inf")
+    assert res.trajectory.status == "diverged" and res.trajectory.t_bound is not None
 
 
 def test_scaling_symmetry_is_exact():

@@ -46,7 +46,9 @@ def test_vinograd_is_attractive_but_makes_large_excursions():
     x0 = 0.01 * np.array([np.cos(2.53), np.sin(2.53)])
     tr = simulate(vinograd(), x0, 300.0)
     n = np.linalg.norm(tr.x, axis=0)
-    assert tr.ok and n.max() > 90 * n[0] and n[-1] < 0.01
+    # over 300 s the pointwise path is not computable to rtol (runs at rtol 1e-11 and 1e-13
+    # differ by 0.7 on the way): the accuracy check says so instead of reporting "ok"
+    assert tr.status in ("ok", "inaccurate") and n.max() > 90 * n[0] and n[-1] < 0.01
 
 
 def test_cubic_oscillator_vdot_and_linearisation():

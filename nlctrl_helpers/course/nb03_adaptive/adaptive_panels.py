@@ -53,6 +53,13 @@ def _estimates_panel(params, update, t0, outputs, estimates, ylabel, **panel_kwa
 def _note(tr) -> str | None:
     if tr.status == "escaped":
         return f"diverged: escaped at t = {tr.t_escape:.2f} s"
+    if tr.status == "diverged":
+        return f"diverged: past the escape bound at t = {tr.t_bound:.2f} s"
+    if tr.ok and tr.t_bound is not None:
+        return (
+            f"large transient: past the escape bound at t = {tr.t_bound:.2f} s, then back "
+            f"(peak |x| = {np.nanmax(np.abs(tr.x)):.3g})"
+        )
     return None
 
 
@@ -107,7 +114,7 @@ def scheduling_panel(**panel_kwargs):
     --------
     >>> panel = scheduling_panel(backend="image")
     >>> panel.set(controller="fixed, designed at 2 kPa"); panel.status
-    'diverged: escaped at t = 12.20 s'
+    'diverged: past the escape bound at t = 12.20 s'
     """
     from nlctrl_helpers.course.nb03_adaptive.gain_scheduling import (
         fly,

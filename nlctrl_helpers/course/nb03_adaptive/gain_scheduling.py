@@ -369,8 +369,8 @@ def fly(mode: str = "interpolate", fixed_at: float = 2.0, params: dict | None = 
     Examples
     --------
     >>> tr = fly("fixed", 2.0)  # low-speed gains: unstable once the aircraft is fast
-    >>> tr.status, fly("fixed", 2.0) is tr
-    ('escaped', True)
+    >>> tr.status, fly("fixed", 2.0) is tr  # grows exponentially: no finite escape time
+    ('diverged', True)
     """
     from nlctrl_helpers.core.simulation import simulate
 

@@ -347,7 +347,7 @@ def classify_run(
         max_steps=max_steps,
         max_wall=_NO_WALL_LIMIT,
     )
-    if tr.status == "escaped":
+    if tr.status in ("escaped", "diverged"):  # a finite escape, or past escape_norm for good
         return RunClass("escaped", float("inf"), tr)
     if not tr.ok:
         raise RuntimeError(f"simulation did not finish: {tr.message}")
