@@ -61,7 +61,12 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import integrate
 
-from nlctrl_helpers.core._batch_rk import CODES, classify_growth, escape_cap, integrate_batch
+from nlctrl_helpers.core._batch_rk import (
+    CODES,
+    BatchResult,
+    GrowthWatch,
+    integrate_batch,
+)
 from nlctrl_helpers.core._validate import BudgetExceeded, finite_array, finite_scalar
 from nlctrl_helpers.core.systems import SymbolicSystem
 
@@ -285,6 +290,8 @@ class _Single:
     nfev: int = 0
     nsteps: int = 0
     peak: float = 0.0
+    dense: list = field(default_factory=list)  # (t_end, interpolant) of steps with outputs
+    steps: tuple = ()  # (t (k,), y (n, k)): the end points of the accepted steps
 
 
 def _integrate(
@@ -302,6 +309,7 @@ def _integrate(
     max_step: float = np.inf,
     describe: Callable | None = None,
     detect_stiff: bool = False,
+    record: str = "",
 ) -> _Single:
     """Integrate one run ``dy/dt = fun(t, y)``, y of shape (n,), step by step.
 
@@ -313,14 +321,24 @@ def _integrate(
     (finite escape or divergence). With ``detect_stiff`` (explicit methods) a
     step held at the stability limit of a stable Jacobian ends the run with
     status ``"stiff"``: the caller re-solves with an implicit method.
+
+    ``record="dense"`` keeps the interpolant of every step that holds output
+    times (``_Single.dense``); ``record="steps"`` keeps every step's end point
+    (``_Single.steps``): the accuracy check compares one run's end points with the
+    other's interpolants, so it needs no dense output of its own.
     """
     n = y0.size
     N = t_eval.size
     t0, tf = float(t_eval[0]), float(t_eval[-1])
     y_out = np.full((n, N), np.nan)
     y_out[:, 0] = y0
-    cap = escape_cap(escape_norm)
     norm0 = float(np.abs(y0).max())
+    watch = GrowthWatch(1, escape_norm)
+    one = np.zeros(1, dtype=int)
+    watching = False
+    dense_parts: list = []
+    step_t: list = []
+    step_y: list = []
     counter = [0]
     explicit = method in _EXPLICIT
 
@@ -373,23 +391,19 @@ def _integrate(
     next_idx = 1
     nsteps = 0
     t_reached, y_reached = t0, y0.copy()
-    t_escape = t_bound = math.nan
+    t_escape = math.nan
     peak = norm0
-    # growth watch past escape_norm: decade-entry samples and the last step's rate
-    decade, prev, cur, last = -1000.0, (math.nan, math.nan), (math.nan, math.nan), (math.nan, 0.0)
-    super_decades = 0  # consecutive decades with a superexponential growth rate
     mark_t, mark_n = t0, 0
     h_last = 0.0
 
     def classify(t_now):
-        ref = cur if last[0] - cur[0] >= 0.5 else prev
-        esc, T = classify_growth(ref[0], ref[1], last[0], last[1], t_now)
-        return bool(esc), float(T)
+        esc, T = watch.classify(one, np.array([t_now]))
+        return bool(esc[0]), float(T[0])
 
     def collapse(t_old, y_old, text):
         nonlocal status, message, t_escape
         r = float(np.abs(y_old).max())
-        if r >= 100.0 * (1.0 + norm0) or not math.isnan(t_bound):
+        if r >= 100.0 * (1.0 + norm0) or watching:
             esc, T = classify(t_old)
             t_escape = max(T, t_old) if esc else t_old
             status = "escaped"
@@ -446,32 +460,31 @@ def _integrate(
                 # dense output for the requested times inside (t_old, t_now]
                 stop = np.searchsorted(t_eval, t_now, side="right")
                 if stop > next_idx:
-                    y_out[:, next_idx:stop] = solver.dense_output()(t_eval[next_idx:stop])
+                    interp = solver.dense_output()
+                    y_out[:, next_idx:stop] = interp(t_eval[next_idx:stop])
                     next_idx = stop
+                    if record == "dense":
+                        dense_parts.append((t_now, interp))
+                if record == "steps":
+                    step_t.append(t_now)
+                    step_y.append(y_now.copy())
                 h_last = t_now - t_old
                 t_reached, y_reached = t_now, y_now
-                r_old = float(np.abs(y_old).max())
                 r_new = float(np.abs(y_now).max())
                 peak = max(peak, r_new)
-                if r_new > escape_norm:
-                    rate = (math.log(r_new) - math.log(r_old)) / h_last if r_old > 0 else 0.0
-                    if math.isnan(t_bound):
-                        t_bound = t_now
-                    L = math.log10(r_new)
-                    last = (L, rate)
-                    if math.floor(L) > decade:
-                        decade, prev, cur = math.floor(L), cur, (L, rate)
-                        esc, _ = classify_growth(prev[0], prev[1], L, rate, t_now)
-                        super_decades = super_decades + 1 if esc else 0
-                    if super_decades >= 2 or not r_new < cap:
+                if watching or r_new > escape_norm:
+                    watching = True
+                    r_old = float(np.abs(y_old).max())
+                    capped = watch.update(
+                        one, np.array([r_old]), np.array([r_new]), h_last, np.array([t_now])
+                    )
+                    if capped[0]:
                         esc, T = classify(t_now)
                         if esc:
                             status, t_escape = "escaped", T
                         else:
                             status = "diverged"
                         break
-                elif not math.isnan(t_bound):
-                    last = (math.log10(r_new) if r_new > 0 else -300.0, -1.0)
                 if nsteps >= max_steps:
                     raise BudgetExceeded(f"step budget of {max_steps} steps")
                 if _time.perf_counter() > deadline:
@@ -488,6 +501,8 @@ def _integrate(
             message = f"{exc} ran out at t={t_reached:.6g} (of {tf:g})"
         except _Stop as exc:
             status, message = exc.status, exc.message
+    t_bound = float(watch.t_bound[0])
+    last = (float(watch.L_last[0]), float(watch.R_last[0]))
     reached = status == "ok" or (status == "diverged" and next_idx >= N)
     if status == "ok" and float(np.abs(y_reached).max()) > escape_norm:
         status = "diverged"  # still past the bound at the final time: not a transient
@@ -527,6 +542,8 @@ def _integrate(
         counter[0],
         nsteps,
         peak,
+        dense_parts,
+        (np.array(step_t), np.array(step_y).T if step_y else np.empty((n, 0))),
     )
 
 
@@ -643,61 +660,100 @@ def _agree_escape(a: _Single, b: _Single) -> bool:
     return a.status == b.status == "escaped" and abs(ta - tb) <= 1e-3 * max(abs(ta), 1e-3) + 1e-9
 
 
-def _checked(run, t_eval, rtol, atol):
-    """Solve with ``run(rtol, atol, times) -> _Single`` and check the answer a posteriori.
+def _difference(ref: _Single, other: _Single, idx) -> tuple[np.ndarray, int]:
+    """Per-state ``max |ref - other|`` and the number of times compared.
 
-    The check re-solves at 10x tighter tolerances on 41 of the output times (no
-    dense output on the full grid, so it is cheap): |main - tight| estimates the
-    main run's error directly (the tight run is the more accurate one). If it is
-    above the requested tolerance, or the two end differently, the run is
-    re-solved at 100x tighter tolerances on the full grid and that run is
-    returned, checked against the 10x one. Returns
-    ``(result, status, note, error_estimate)``.
+    Where ``other`` recorded its step end points and ``ref`` the interpolants of
+    its steps, ``ref`` is interpolated at ``other``'s end points (no dense output
+    needed for ``other``); else both are compared on the output times ``idx``.
     """
-    main = run(rtol, atol, t_eval)
+    t_c, y_c = other.steps if other.steps else ((), None)
+    if not len(t_c):
+        return _max_diff(ref.y[:, idx], other.y), idx.size  # other ran on t_eval[idx]
+    ends = np.array([t for t, _ in ref.dense])
+    seg = np.searchsorted(ends, t_c, side="left")
+    diff = np.zeros(y_c.shape[0])
+    count = 0
+    for j in np.unique(seg[seg < ends.size]):
+        interp = ref.dense[j][1]
+        mask = (seg == j) & (t_c >= interp.t_min)
+        with np.errstate(all="ignore"):
+            diff = np.fmax(diff, np.abs(interp(t_c[mask]) - y_c[:, mask]).max(axis=1, initial=0))
+        count += int(mask.sum())
+    return (diff if count else np.full(y_c.shape[0], np.inf)), count
+
+
+def _checked(run, t_eval, rtol, atol):
+    """Solve with ``run(rtol, atol, times, record) -> _Single`` and check it a posteriori.
+
+    The check is a second solve at 10x *looser* tolerances, without dense output:
+    the main run keeps the interpolant of each step and is compared with the loose
+    run at every step end point of the latter (its final state included; where the
+    main run took many steps between output times, the loose run outputs 41 of the
+    output times instead). Under tolerance proportionality the loose run's error is
+    about 10x the main run's, so ``max |x - x'|`` *over*-estimates the main run's
+    error: "ok" when it is within the requested tolerance. A looser solve takes
+    fewer steps than a tighter one, which keeps the check cheap.
+
+    Otherwise the run is re-solved 10x and then 100x tighter, each checked against
+    the one before (``max |x_k - x_{k-1}|`` over-estimates the error of ``x_k``);
+    the first that agrees is returned, else the tightest, as ``"inaccurate"``.
+    Returns ``(result, status, note, error_estimate)``.
+    """
+    main = run(rtol, atol, t_eval, "dense")
     if main.status not in ("ok", "diverged", "escaped") or (
         main.status == "diverged" and not main.reached
     ):
         return main, main.status, "", math.nan
     idx = _check_grid(t_eval.size)
-    r1, a1 = max(rtol / 10, _MIN_RTOL), atol / 10
-    c1 = run(r1, a1, t_eval[idx])
+    by_steps = len(main.dense) >= 0.5 * main.nsteps
+    r1, a1 = min(rtol * 10, 0.1), atol * 10
+    if by_steps:
+        c1 = run(r1, a1, t_eval[[0, -1]], "steps")
+    else:
+        c1 = run(r1, a1, t_eval[idx])
     if c1.status == "budget":
         return main, "budget", "the accuracy check ran out of time", math.nan
     if main.status == "escaped":
         if _agree_escape(main, c1):
             return main, "escaped", "", math.nan
     elif main.reached and c1.status == main.status and c1.reached:
-        est = _max_diff(main.y[:, idx], c1.y)
+        est, count = _difference(main, c1, idx)
         if np.all(est <= _tol_scale(main.y, rtol, atol)):
             note = (
-                f"estimated error {est.max():.2g} (max |x - x'| over {idx.size} times, x' "
-                f"re-solved at rtol={r1:g}) within 10 (atol + rtol max|x_i|)"
+                f"estimated error at most {est.max():.2g} (max |x - x'| over {count} times, "
+                f"x' re-solved at the looser rtol={r1:g}) within 10 (atol + rtol max|x_i|)"
             )
             return main, main.status, note, float(est.max())
-    # the main run is off: re-solve tighter on the full grid, checked against c1
-    r2, a2 = max(rtol / 100, _MIN_RTOL), atol / 100
-    c2 = run(r2, a2, t_eval)
-    if c2.status == "budget":
-        return main, "budget", "the accuracy check ran out of time", math.nan
-    if c2.status == "escaped" and _agree_escape(c1, c2):
-        return c2, "escaped", f"(re-solved at rtol={r2:g})", math.nan
-    if c2.status == c1.status and c2.reached and c1.reached:
-        est = _max_diff(c2.y[:, idx], c1.y)
-        if np.all(est <= _tol_scale(c2.y, rtol, atol)):
-            off = _max_diff(main.y[:, idx], c1.y).max() if main.reached else math.inf
+    # the main run is off: re-solve 10x, then 100x tighter, each checked against the last
+    prev, off = main, _difference(main, c1, idx)[0].max() if main.reached else math.inf
+    est = np.array([math.inf])
+    for k in (1, 2):
+        rk, ak = max(rtol / 10**k, _MIN_RTOL), atol / 10**k
+        ck = run(rk, ak, t_eval, "dense")
+        if ck.status == "budget":
+            return prev, "budget", "the accuracy check ran out of time", math.nan
+        if ck.status == "escaped" and _agree_escape(prev, ck):
+            return ck, "escaped", f"(re-solved at rtol={rk:g})", math.nan
+        if not (ck.status == prev.status and ck.reached and prev.reached):
+            prev = ck
+            continue
+        est = _max_diff(ck.y, prev.y)
+        if np.all(est <= _tol_scale(ck.y, rtol, atol)):
             note = (
-                f"rtol={rtol:g} alone was not enough (off by {off:.2g}): "
-                f"re-solved at rtol={r2:g}; estimated error {est.max():.2g}"
+                f"rtol={rtol:g} alone was not enough (its check was off by {off:.2g}): "
+                f"re-solved at rtol={rk:g}; estimated error at most {est.max():.2g}"
             )
-            return c2, c2.status, note, float(est.max())
+            return ck, ck.status, note, float(est.max())
+        prev = ck
+    if prev.status in ("ok", "diverged") and prev.reached:
         note = (
             f"inaccurate: estimated error {est.max():.2g} above the requested tolerance even "
-            f"re-solved at rtol={r2:g}; try method='Radau', a smaller max_step, or a shorter "
+            f"re-solved at rtol={rk:g}; try method='Radau', a smaller max_step, or a shorter "
             "horizon"
         )
-        return c2, "inaccurate", note, float(est.max())
-    return c2, c2.status, f"(the status of the re-solve at rtol={r2:g})", math.nan
+        return prev, "inaccurate", note, float(est.max())
+    return prev, prev.status, f"(the status of the re-solve at rtol={rk:g})", math.nan
 
 
 def _evaluate_outputs(system, t, x, u_const, u_fn, pvals):
@@ -837,7 +893,7 @@ def _solve_single(
     jac = _guarded_jacobian(exact, g)
 
     def make_run(meth, stiff_ok):
-        def run(rt, at, times):
+        def run(rt, at, times, record=""):
             res = _integrate(
                 g,
                 x0,
@@ -852,6 +908,7 @@ def _solve_single(
                 max_step=max_step,
                 describe=describe,
                 detect_stiff=stiff_ok and meth in _EXPLICIT,
+                record=record,
             )
             if res.status == "stiff":
                 raise _SwitchStiff(res.message)
@@ -1046,18 +1103,51 @@ def _batch_fun(system, u_const, pvals, m):
     return fun
 
 
+def _take(res: BatchResult, cols: np.ndarray) -> BatchResult:
+    """Return the runs ``cols`` of a batch result, renumbered 0..k-1."""
+    where = {int(j): i for i, j in enumerate(cols)}
+    return BatchResult(
+        res.y[:, cols],
+        res.codes[cols],
+        res.reached[cols],
+        res.t_reached[cols],
+        res.t_escape[cols],
+        res.t_bound[cols],
+        {where[j]: text for j, text in res.messages.items() if j in where},
+        res.nfev,
+        res.iterations,
+        res.budget_message,
+    )
+
+
 def _batch_checked(fun, X0, t_eval, rtol, atol, common):
-    """Per-run DP45 with the per-run accuracy check of :func:`_checked`."""
+    """Per-run DP45 with the per-run accuracy check of :func:`_checked`, vectorised.
+
+    Every run is integrated twice in one :func:`integrate_batch` call, at the
+    requested tolerances and at 10x looser ones (per-column tolerance arrays; the
+    loose columns output only the 41 check times), so the check costs arithmetic,
+    not a second pass of per-step overhead. Runs whose estimate is above the
+    requested tolerance (or whose two solves end differently) are re-solved 10x
+    and then 100x tighter, each checked against the one before.
+    """
     n, m = X0.shape
 
-    def run(rt, at, times, cols):
+    def run(rt, at, cols, **coarse):
         def sub(tt, yy, idx):
             return fun(tt, yy, cols[idx])
 
-        return integrate_batch(sub, X0[:, cols], times, rtol=rt, atol=at, **common)
+        return integrate_batch(sub, X0[:, cols], t_eval, rtol=rt, atol=at, **common, **coarse)
 
     everyone = np.arange(m)
-    main = run(rtol, atol, t_eval, everyone)
+    idx = _check_grid(t_eval.size)
+    both = run(
+        np.repeat([rtol, min(rtol * 10, 0.1)], m),
+        np.repeat([atol, atol * 10], m),
+        np.concatenate([everyone, everyone]),
+        coarse=np.repeat([False, True], m),
+        coarse_idx=idx,
+    )
+    main, c1 = _take(both, everyone), _take(both, everyone + m)
     y = main.y.copy()
     codes = main.codes.copy()
     reached = main.reached.copy()
@@ -1065,52 +1155,41 @@ def _batch_checked(fun, X0, t_eval, rtol, atol, common):
     messages = dict(main.messages)
     status = np.array([CODES[c] for c in codes], dtype=object)
     est = np.full(m, np.nan)
-    nfev = main.nfev
-    budget_message = main.budget_message
-    tol = _tol_scale(y, rtol, atol)  # (n, m)
+    nfev = both.nfev
+    budget_message = both.budget_message
     # escaped runs are not checked here (their escape time is an estimate, and per-run
     # steps cannot report a false escape caused by other runs)
-    cand = np.flatnonzero(((codes == 1) | (codes == 3)) & reached)
-    idx = _check_grid(t_eval.size)
-    pending = np.zeros(m, dtype=bool)
-    r1, a1 = max(rtol / 10, _MIN_RTOL), atol / 10
-    c1 = None
-    if cand.size:
-        c1 = run(r1, a1, t_eval[idx], cand)
-        nfev += c1.nfev
-        d = _max_diff(y[:, cand][:, :, idx], c1.y)  # (n, k): estimates the main run's error
-        good = (c1.codes == codes[cand]) & c1.reached & np.all(d <= tol[:, cand], axis=0)
-        est[cand[good]] = d.max(axis=0)[good]
-        pending[cand[~good]] = True
-        unchecked = cand[c1.codes == 0]
-        pending[unchecked] = False
-        status[unchecked] = "unfinished"
-        if c1.budget_message:
-            budget_message = budget_message or f"{c1.budget_message} (in the accuracy check)"
-    cols = np.flatnonzero(pending)
-    if cols.size:
-        # off: re-solve those runs 100x tighter on the full grid, checked against c1
-        r2, a2 = max(rtol / 100, _MIN_RTOL), atol / 100
-        c2 = run(r2, a2, t_eval, cols)
-        nfev += c2.nfev
-        loc = np.searchsorted(cand, cols)
-        ref = c1.y[:, loc]
-        d = _max_diff(c2.y[:, :, idx], ref)
-        same = (c2.codes == c1.codes[loc]) & c2.reached & c1.reached[loc]
-        agree = same & np.all(d <= _tol_scale(c2.y, rtol, atol), axis=0)
-        y[:, cols] = c2.y
-        codes[cols], reached[cols] = c2.codes, c2.reached
-        t_escape[cols], t_bound[cols], t_reached[cols] = c2.t_escape, c2.t_bound, c2.t_reached
-        status[cols] = [CODES[c] for c in c2.codes]
+    cand = ((codes == 1) | (codes == 3)) & reached
+    d = _max_diff(y[:, :, idx], c1.y[:, :, idx])  # (n, m): over-estimates each run's error
+    good = cand & (c1.codes == codes) & c1.reached & np.all(d <= _tol_scale(y, rtol, atol), axis=0)
+    est[good] = d.max(axis=0)[good]
+    unchecked = cand & (c1.codes == 0)
+    status[unchecked] = "unfinished"
+    pending = cand & ~good & ~unchecked
+    prev_y = y
+    for k in (1, 2):
+        cols = np.flatnonzero(pending)
+        if not cols.size:
+            break
+        # off: re-solve those runs 10x (then 100x) tighter, checked against the last solve
+        ck = run(max(rtol / 10**k, _MIN_RTOL), atol / 10**k, cols)
+        nfev += ck.nfev
+        d = _max_diff(ck.y, prev_y[:, cols])
+        same = (ck.codes == codes[cols]) & ck.reached & reached[cols]
+        agree = same & np.all(d <= _tol_scale(ck.y, rtol, atol), axis=0)
+        prev_y = prev_y.copy()
+        prev_y[:, cols] = ck.y
+        y[:, cols] = ck.y
+        codes[cols], reached[cols] = ck.codes, ck.reached
+        t_escape[cols], t_bound[cols], t_reached[cols] = ck.t_escape, ck.t_bound, ck.t_reached
+        status[cols] = [CODES[c] for c in ck.codes]
         est[cols] = np.where(same, d.max(axis=0), np.nan)
         for j_local, j in enumerate(cols):
-            if j_local in c2.messages:
-                messages[int(j)] = c2.messages[j_local]
-        pending[cols] = ~agree & c2.reached & np.isin(c2.codes, (1, 3))
+            if j_local in ck.messages:
+                messages[int(j)] = ck.messages[j_local]
+        pending[cols] = ~agree & ck.reached & np.isin(ck.codes, (1, 3))
+        budget_message = budget_message or ck.budget_message
     status[np.flatnonzero(pending)] = "inaccurate"
-    for j, c in enumerate(codes):
-        if c == 4 and j in main.messages and j not in messages:
-            messages[j] = main.messages[j]
     return (
         y,
         status,
@@ -1120,7 +1199,7 @@ def _batch_checked(fun, X0, t_eval, rtol, atol, common):
         est,
         messages,
         nfev,
-        main.iterations,
+        both.iterations,
         budget_message,
     )
 

@@ -20,7 +20,8 @@ def test_finite_escape_divergence_and_large_transient_are_told_apart():
     assert esc.status == "escaped" and esc.t_escape == pytest.approx(1.0, rel=1e-5)
     div = simulate(SymbolicSystem([x], [x]), [1.0], 20.0)
     assert div.status == "diverged" and div.t_escape is None
-    assert div.t_bound == pytest.approx(np.log(1e6), abs=0.3)  # first step past the bound
+    # t_bound is the end of the first step past the bound: after ln(1e6), within a step
+    assert np.log(1e6) <= div.t_bound <= np.log(1e6) + 1.0
     assert "escape_norm=1e+06" in div.message
     # converges, but |x1| peaks at 2.5e6 (past escape_norm = 1e6): not a failure
     big = SymbolicSystem([x, y], [-x + 1e7 * y, -2 * y])

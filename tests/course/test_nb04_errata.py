@@ -233,9 +233,11 @@ def test_beyond_e4_2_4_hierarchy():
     # attractive, not stable: Vinograd; from ||x0|| = 0.01 the excursion exceeds 0.9
     tr = simulate(vinograd(), 0.01 * np.array([np.cos(2.53), np.sin(2.53)]), 300.0)
     norms = np.linalg.norm(tr.x, axis=0)
-    assert tr.ok and norms.max() > 0.9 and norms[-1] < 0.01
+    # over 300 s the pointwise path is not computable to rtol: "inaccurate", honestly
+    assert tr.status in ("ok", "inaccurate") and norms.max() > 0.9 and norms[-1] < 0.01
     tr2 = simulate(vinograd(), 0.001 * np.array([np.cos(2.53), np.sin(2.53)]), 300.0)
-    assert tr2.ok and np.linalg.norm(tr2.x, axis=0).max() > 0.9  # does not shrink with delta
+    # the excursion does not shrink with delta
+    assert tr2.status in ("ok", "inaccurate") and np.linalg.norm(tr2.x, axis=0).max() > 0.9
     # asymptotically, not exponentially: xdot = -x^3, x = x0/sqrt(1 + 2 x0^2 t)
     tt, x0, b = sp.symbols("t x0 b", positive=True)
     sol = x0 / sp.sqrt(1 + 2 * x0**2 * tt)
