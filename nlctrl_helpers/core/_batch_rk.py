@@ -230,13 +230,15 @@ def integrate_batch(
     max_step=np.inf,
     coarse=None,
     coarse_idx=None,
+    clock=_time.perf_counter,
 ) -> BatchResult:
     """Integrate ``dY/dt = fun(t, Y)`` for ``Y`` of shape (n, m), one step size per column.
 
     ``fun(t, Y, idx)`` receives ``t`` as an array of shape (k,) (one time per
     column), ``Y`` of shape (n, k) and the indices ``idx`` (k,) of those columns.
     ``rtol`` and ``atol`` are scalars or arrays of shape (m,) (one tolerance per
-    column). ``deadline`` is a ``time.perf_counter()`` value. The columns where
+    column). ``deadline`` is a ``clock()`` value (``time.perf_counter`` by default).
+    The columns where
     ``coarse`` (bool, shape (m,)) is true get outputs only at ``t_eval[coarse_idx]``
     (indices that include the first and the last time): an accuracy check needs no
     more, and dense output is most of the cost of a step.
@@ -317,8 +319,12 @@ def integrate_batch(
             if iterations > max_steps:
                 budget_message = f"step budget of {max_steps} steps ran out"
                 break
-            if _time.perf_counter() > deadline:
-                budget_message = "wall-clock budget ran out"
+            if clock() > deadline:
+                budget_message = (
+                    "wall-clock budget ran out"
+                    if clock is _time.perf_counter
+                    else "CPU-time budget ran out"
+                )
                 break
             k = cols.size
             hi = np.minimum(h, tf - t)

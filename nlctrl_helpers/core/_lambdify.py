@@ -48,13 +48,42 @@ def _cse(exprs):
     return sp.cse(exprs, symbols=sp.numbered_symbols("_cse_tmp"), list=False)
 
 
+@functools.cache
+def _printed_names() -> frozenset:
+    """Names the generated code may read: numpy's, math's, builtins' and the fixes'."""
+    import builtins
+    import math
+
+    return (
+        frozenset(dir(np))
+        | frozenset(dir(math))
+        | frozenset(dir(builtins))
+        | {
+            *_NUMPY_FIXES,
+            "E",
+            "I",
+            "numpy",
+            "math",
+            "mpmath",
+            "sympy",
+        }
+    )
+
+
 def _private_args(args, exprs):
-    """Rename the argument symbols to ``_nlarg<i>`` so no argument shadows a printed name."""
+    """Rename arguments named like the generated code's names (``e``, ``pi``, ``sin``, ...).
+
+    They become ``_nlarg<i>``, so no argument shadows a printed name.
+
+    Only clashing arguments are renamed: rebuilding an expression is slow in sympy.
+    """
     flat = list(args) if isinstance(args, list | tuple) else [args]
     if not all(isinstance(a, sp.Symbol) for a in flat):
         return args, exprs  # nested or matrix arguments: leave them to sympy
-    renamed = [sp.Dummy(f"_nlarg{i}") for i in range(len(flat))]
-    mapping = dict(zip(flat, renamed, strict=True))
+    reserved = _printed_names()
+    mapping = {a: sp.Dummy(f"_nlarg{i}") for i, a in enumerate(flat) if a.name in reserved}
+    if not mapping:
+        return args, exprs
 
     def sub(e):
         if isinstance(e, list | tuple):
@@ -63,8 +92,8 @@ def _private_args(args, exprs):
             return e.xreplace(mapping)
         return e
 
-    new_args = renamed if isinstance(args, list | tuple) else renamed[0]
-    return new_args, sub(exprs)
+    new_args = [mapping.get(a, a) for a in flat]
+    return (new_args if isinstance(args, list | tuple) else new_args[0]), sub(exprs)
 
 
 def lambdify(args, exprs, modules="numpy"):

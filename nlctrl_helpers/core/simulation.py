@@ -18,8 +18,8 @@ All simulations return a :class:`Trajectory` whose ``status`` is one of
     reached the final time, but even re-solved at tighter tolerances the error
     estimate stays above the requested tolerance (``message`` says what to try);
 ``"budget"``
-    the step budget (``max_steps``) or the wall-clock budget (``max_wall``,
-    10 s by default) ran out; ``message`` says where and what to change;
+    the step budget (``max_steps``) or the time budget (``max_wall``; by default
+    2 s of CPU time) ran out; ``message`` says where and what to change;
 ``"error"``
     the right-hand side or the input became non-finite (NaN/inf) at an
     accepted state, a user function raised, or the step size collapsed with the
@@ -70,7 +70,15 @@ from nlctrl_helpers.core._batch_rk import (
 from nlctrl_helpers.core._validate import BudgetExceeded, finite_array, finite_scalar
 from nlctrl_helpers.core.systems import SymbolicSystem
 
-__all__ = ["Trajectory", "simulate", "simulate_batch", "simulate_sampled", "iterate_map"]
+__all__ = [
+    "SOLVER_KEYS",
+    "Trajectory",
+    "iterate_map",
+    "simulate",
+    "simulate_batch",
+    "simulate_sampled",
+    "solver_options",
+]
 
 _METHODS = {
     "RK23": integrate.RK23,
@@ -85,7 +93,7 @@ _STATUSES = ("ok", "escaped", "diverged", "inaccurate", "budget", "error")
 #: per-run statuses of a batch
 RUN_STATUSES = ("ok", "escaped", "diverged", "inaccurate", "error", "unfinished")
 _MIN_RTOL = 1e-13  # scipy refuses rtol < 100 * eps
-_DEFAULT_WALL = 10.0
+_DEFAULT_CPU = 2.0  # the default budget: seconds of this process's CPU time
 # "ok" means an estimated global error <= _TOL_FACTOR * (atol + rtol * max_t |x_i|): the
 # tolerances bound the local error per step; on the course's examples the global error of
 # a run is 0.01-6 times rtol * max|x_i| (measured against rtol=1e-13 references)
@@ -195,6 +203,59 @@ class Trajectory:
         )
 
 
+#: the solver keywords of :func:`simulate` a course simulator forwards as ``solver_options``
+SOLVER_KEYS = ("method", "rtol", "atol", "max_step", "max_steps", "max_wall", "escape_norm")
+
+
+def solver_options(options: Mapping | None = None, /, **defaults) -> dict:
+    """Return the solver keywords for :func:`simulate`: ``defaults`` updated by ``options``.
+
+    Course simulators take one ``solver_options`` mapping (as python-control's
+    ``solve_ivp_kwargs``) instead of re-listing ``method``, ``rtol``, ... in every
+    signature; this checks its keys (those of :data:`SOLVER_KEYS`) and merges it
+    over the simulator's own defaults. The values are checked by :func:`simulate`.
+
+    Parameters
+    ----------
+    options : mapping, optional
+        What the caller passed, e.g. ``{"rtol": 1e-6, "method": "Radau"}``.
+    **defaults
+        The simulator's defaults (keys of :data:`SOLVER_KEYS` too).
+
+    Returns
+    -------
+    dict
+        Keyword arguments for :func:`simulate` / :func:`simulate_batch`.
+
+    Raises
+    ------
+    ValueError
+        If ``options`` is not a mapping or has a key outside :data:`SOLVER_KEYS`.
+
+    Examples
+    --------
+    >>> solver_options({"rtol": 1e-6}, rtol=1e-8, atol=1e-12)
+    {'rtol': 1e-06, 'atol': 1e-12}
+    >>> solver_options({"tol": 1e-6})
+    Traceback (most recent call last):
+    ...
+    ValueError: solver_options has unknown key 'tol'; allowed: method, rtol, atol, max_step, max_steps, max_wall, escape_norm
+    """  # noqa: E501
+    if options is None:
+        options = {}
+    if not isinstance(options, Mapping):
+        raise ValueError(
+            f"solver_options must be a mapping such as {{'rtol': 1e-6}}, got "
+            f"{type(options).__name__}: {options!r}"
+        )
+    for key in (*defaults, *options):
+        if key not in SOLVER_KEYS:
+            raise ValueError(
+                f"solver_options has unknown key {key!r}; allowed: {', '.join(SOLVER_KEYS)}"
+            )
+    return {**defaults, **options}
+
+
 # ---------------------------------------------------------------------------- helpers
 def _check_n_points(n_points) -> int:
     if isinstance(n_points, bool) or not isinstance(n_points, int | np.integer) or n_points < 2:
@@ -228,6 +289,23 @@ def _time_grid(t, n_points) -> np.ndarray:
     return t_arr
 
 
+def _clock(max_wall):
+    """Return ``(clock, budget)``: the default ``max_wall=None`` counts CPU time.
+
+    A run's own work does not grow when other jobs share the machine, so the
+    default budget (2 s) is measured with ``time.process_time``: a hopeless run
+    stops after 2 s of work on a quiet machine, and a loaded one does not cut a
+    good run short. An explicit ``max_wall`` is wall-clock seconds.
+    """
+    if max_wall is None:
+        return _time.process_time, _DEFAULT_CPU
+    return _time.perf_counter, float(max_wall)
+
+
+def _budget_name(clock) -> str:
+    return "wall-clock budget" if clock is _time.perf_counter else "CPU-time budget"
+
+
 def _check_common(method, rtol, atol, escape_norm, max_steps, max_wall, max_step=np.inf):
     if not isinstance(method, str) or method not in _METHODS:
         raise ValueError(f"method must be one of {sorted(_METHODS)}, got {method!r}")
@@ -238,7 +316,8 @@ def _check_common(method, rtol, atol, escape_norm, max_steps, max_wall, max_step
         isinstance(max_steps, int | np.integer) and max_steps > 0
     ):
         raise ValueError(f"max_steps must be a positive integer, got {max_steps!r}")
-    finite_scalar(max_wall, "max_wall", low=0.0, low_open=True)
+    if max_wall is not None:
+        finite_scalar(max_wall, "max_wall", low=0.0, low_open=True)
     if not (isinstance(max_step, float | int) and max_step == np.inf):
         finite_scalar(max_step, "max_step (a step size > 0, or inf)", low=0.0, low_open=True)
 
@@ -305,6 +384,7 @@ def _integrate(
     escape_norm: float,
     max_steps: int,
     deadline: float,
+    clock: Callable = _time.perf_counter,
     jac=None,
     max_step: float = np.inf,
     describe: Callable | None = None,
@@ -330,6 +410,7 @@ def _integrate(
     n = y0.size
     N = t_eval.size
     t0, tf = float(t_eval[0]), float(t_eval[-1])
+    budget_name = _budget_name(clock)
     y_out = np.full((n, N), np.nan)
     y_out[:, 0] = y0
     norm0 = float(np.abs(y0).max())
@@ -364,8 +445,8 @@ def _integrate(
 
         def flat_fun(t, y):
             counter[0] += 1
-            if counter[0] % 64 == 0 and _time.perf_counter() > deadline:
-                raise BudgetExceeded("wall-clock budget")
+            if counter[0] % 64 == 0 and clock() > deadline:
+                raise BudgetExceeded(budget_name)
             try:
                 return fun(t, y)
             except (OverflowError, ZeroDivisionError, ValueError):
@@ -375,8 +456,8 @@ def _integrate(
 
         def flat_fun(t, y):
             counter[0] += 1
-            if counter[0] % 16 == 0 and _time.perf_counter() > deadline:
-                raise BudgetExceeded("wall-clock budget")
+            if counter[0] % 16 == 0 and clock() > deadline:
+                raise BudgetExceeded(budget_name)
             out = safe(t, y)
             if out is None:
                 raise _NonFinite
@@ -487,8 +568,8 @@ def _integrate(
                         break
                 if nsteps >= max_steps:
                     raise BudgetExceeded(f"step budget of {max_steps} steps")
-                if _time.perf_counter() > deadline:
-                    raise BudgetExceeded("wall-clock budget")
+                if clock() > deadline:
+                    raise BudgetExceeded(budget_name)
                 if detect_stiff and nsteps - mark_n >= 256:
                     h_mean = (t_now - mark_t) / (nsteps - mark_n)
                     mark_t, mark_n = t_now, nsteps
@@ -851,8 +932,9 @@ def _rhs_for(system, u_const, u_fn, pvals):
 
 
 def _budget_hint(max_wall, max_steps) -> str:
+    now = f"{_DEFAULT_CPU:g} s of CPU time" if max_wall is None else f"{max_wall:g} s"
     return (
-        f"; to go further pass a larger max_wall (now {max_wall:g} s) or max_steps (now "
+        f"; to go further pass a larger max_wall (now {now}) or max_steps (now "
         f"{max_steps}), a shorter t, a looser rtol, or method='Radau' if the system is stiff"
     )
 
@@ -873,6 +955,7 @@ def _solve_single(
     max_step,
     deadline,
     max_wall,
+    clock=_time.perf_counter,
 ):
     """One checked run. Returns ``(single, status, message, estimate, note, method)``."""
     g, describe, call_u = _rhs_for(system, u_const, u_fn, pvals)
@@ -904,6 +987,7 @@ def _solve_single(
                 escape_norm=escape_norm,
                 max_steps=max_steps,
                 deadline=deadline,
+                clock=clock,
                 jac=jac,
                 max_step=max_step,
                 describe=describe,
@@ -947,7 +1031,7 @@ def simulate(
     atol: float = 1e-10,
     escape_norm: float = 1e6,
     max_steps: int = 100_000,
-    max_wall: float = _DEFAULT_WALL,
+    max_wall: float | None = None,
     max_step: float = np.inf,
     n_points: int = 501,
 ) -> Trajectory:
@@ -984,8 +1068,9 @@ def simulate(
         a transient that comes back is integrated.
     max_steps : int
         Step budget.
-    max_wall : float
-        Wall-clock budget in seconds (10 s by default, accuracy check included):
+    max_wall : float or None
+        Budget in wall-clock seconds; by default (None) 2 s of this process's CPU
+        time, which a loaded machine does not eat into (accuracy check included):
         the run ends with status ``"budget"`` rather than hang, and the message
         says what to change. Results never depend on it unless it runs out.
     max_step : float
@@ -1017,7 +1102,9 @@ def simulate(
     t_eval = _time_grid(t, n_points)
     pvals = system.resolve_params(params)
     u_const, u_fn = _input_callable(system, u)
+    system.numeric_rhs()  # built (once per system) outside the budget
     start = _time.perf_counter()
+    clock, budget = _clock(max_wall)
     if u_fn is not None:
         _check_u_shape(system, u_fn, t_eval[0], x0)
     res, status, message, est, note, method_used = _solve_single(
@@ -1033,8 +1120,9 @@ def simulate(
         escape_norm=escape_norm,
         max_steps=max_steps,
         max_step=max_step,
-        deadline=start + max_wall,
+        deadline=clock() + budget,
         max_wall=max_wall,
+        clock=clock,
     )
     t_out, x_out = t_eval, res.y
     t_escape = None
@@ -1222,7 +1310,7 @@ def simulate_batch(
     atol: float = 1e-8,
     escape_norm: float = 1e6,
     max_steps: int = 100_000,
-    max_wall: float = _DEFAULT_WALL,
+    max_wall: float | None = None,
     max_step: float = np.inf,
     n_points: int = 201,
 ) -> Trajectory:
@@ -1304,12 +1392,18 @@ def simulate_batch(
         u_const, _ = _input_callable(system, u)
     t_eval = _time_grid(t, n_points)
     pvals = system.resolve_params(params)
+    system.numeric_rhs()  # built (once per system) outside the budget
     start = _time.perf_counter()
-    deadline = start + max_wall
+    clock, budget = _clock(max_wall)
+    deadline = clock() + budget
     if method in ("auto", "DP45", "RK45"):
         fun = _batch_fun(system, u_const, pvals, m)
         common = dict(
-            escape_norm=escape_norm, max_steps=max_steps, max_step=max_step, deadline=deadline
+            escape_norm=escape_norm,
+            max_steps=max_steps,
+            max_step=max_step,
+            deadline=deadline,
+            clock=clock,
         )
         (y, status, t_escape, t_bound, t_reached, est, messages, nfev, nsteps, budget_message) = (
             _batch_checked(fun, X0, t_eval, rtol, atol, common)
@@ -1321,8 +1415,8 @@ def simulate_batch(
         t_reached = np.full(m, float(t_eval[0]))
         messages, nfev, nsteps, budget_message = {}, 0, 0, ""
         for j in range(m):
-            if _time.perf_counter() > deadline:
-                budget_message = "wall-clock budget ran out"
+            if clock() > deadline:
+                budget_message = f"{_budget_name(clock)} ran out"
                 break
             uj = u_const if u_const is None or np.ndim(u_const) == 1 else u_const[:, j]
             res, st, msg, e, _, _ = _solve_single(
@@ -1340,6 +1434,7 @@ def simulate_batch(
                 max_step=max_step,
                 deadline=deadline,
                 max_wall=max_wall,
+                clock=clock,
             )
             y[:, j] = res.y
             if st == "escaped":

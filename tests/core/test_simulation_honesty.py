@@ -180,3 +180,23 @@ def test_seeded_sweep_ok_runs_are_within_tolerance_and_others_say_why():
             assert np.all(np.abs(tr.x - exact).max(axis=1) <= tol), (method, rtol, A, x0)
         else:
             assert tr.status in ("diverged", "inaccurate", "budget") and tr.message
+
+
+# ------------------------------------------------------------ solver_options (issue 16)
+def test_solver_options_merge_over_defaults_and_name_the_allowed_keys():
+    from nlctrl_helpers.core.simulation import SOLVER_KEYS, solver_options
+
+    assert solver_options(None, rtol=1e-8) == {"rtol": 1e-8}
+    assert solver_options({"method": "Radau"}, rtol=1e-8) == {"rtol": 1e-8, "method": "Radau"}
+    with pytest.raises(ValueError, match="unknown key 'tol'; allowed: method, rtol") as info:
+        solver_options({"tol": 1e-6})
+    assert all(key in str(info.value) for key in SOLVER_KEYS)
+    with pytest.raises(ValueError, match="solver_options must be a mapping"):
+        solver_options([("rtol", 1e-6)])
+
+
+def test_default_budget_counts_cpu_time_and_says_so():
+    osc = SymbolicSystem([x, y], [y, -x])
+    tr = simulate(osc, [1.0, 0.0], 1e9)  # hopeless horizon: stops on the default budget
+    assert tr.status == "budget" and "CPU-time budget" in tr.message
+    assert "max_wall (now 2 s of CPU time)" in tr.message

@@ -45,7 +45,7 @@ def test_cartesian_run_equals_polar_run_before_parking():
     pose0 = np.array([-2.0, 0.5, 0.4])
     t = np.linspace(0.0, 8.0, 161)
     gains = {"gamma": 1.3, "k": 2.0, "h": 0.6}
-    cart = simulate_robot(pose0, t, gains, rtol=1e-10, atol=1e-13)
+    cart = simulate_robot(pose0, t, gains, solver_options={"rtol": 1e-10, "atol": 1e-13})
     polar = simulate_polar(to_polar(pose0), t, gains)
     back = to_cartesian(polar.x)
     assert np.allclose(back[:2], cart.x[:2], atol=1e-6)
@@ -92,7 +92,7 @@ def _resample_by_arc_length(xy, n=200):
 
 def test_scaled_limits_keep_the_path_clipped_limits_do_not():
     pose0 = [-3.0, 1.0, 0.0]
-    kw = dict(rtol=1e-10, n_points=8001)  # fine output: the chords must follow the arcs
+    kw = dict(solver_options={"rtol": 1e-10}, n_points=8001)  # fine output: chords follow arcs
     free = simulate_robot(pose0, 40.0, **kw)
     scaled = simulate_robot(pose0, 40.0, saturation="scale", v_max=0.3, w_max=0.5, **kw)
     clipped = simulate_robot(pose0, 40.0, saturation="clip", v_max=0.3, w_max=0.5, **kw)
@@ -174,3 +174,10 @@ def test_path_gap():
     assert path_gap(line, line) == 0.0
     with pytest.raises(ValueError, match="at least two finite points"):
         path_gap(line, np.array([[0.0], [0.0]]))
+
+
+def test_solver_options_are_forwarded_and_checked():
+    loose = simulate_robot([-1.0, 0.5, 0.0], 5.0, solver_options={"method": "RK45", "rtol": 1e-5})
+    assert loose.method == "RK45" and loose.ok
+    with pytest.raises(ValueError, match="unknown key 'tolerance'; allowed: method"):
+        simulate_robot([-1.0, 0.5, 0.0], 5.0, solver_options={"tolerance": 1e-5})

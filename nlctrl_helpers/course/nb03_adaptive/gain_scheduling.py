@@ -343,7 +343,14 @@ def tracking_rms(trajectory) -> float:
 _FLIGHTS: dict = {}
 
 
-def fly(mode: str = "interpolate", fixed_at: float = 2.0, params: dict | None = None, **kwargs):
+def fly(
+    mode: str = "interpolate",
+    fixed_at: float = 2.0,
+    params: dict | None = None,
+    *,
+    solver_options: dict | None = None,
+    n_points: int = 401,
+):
     """Simulate the manoeuvre for 20 s with one scheduling mode (picture accuracy).
 
     Results are memoised: the same arguments return the same
@@ -358,9 +365,11 @@ def fly(mode: str = "interpolate", fixed_at: float = 2.0, params: dict | None = 
         Design point of the ``"fixed"`` mode, kPa.
     params : dict, optional
         Values of :func:`scheduling_parameters`.
-    **kwargs
-        Passed to :func:`~nlctrl_helpers.core.simulation.simulate` (defaults
-        ``rtol=1e-6``, ``atol=1e-8``, ``escape_norm=1e3``, ``n_points=401``).
+    solver_options : mapping, optional
+        Solver keywords for :func:`~nlctrl_helpers.core.simulation.simulate` (defaults
+        ``rtol=1e-6``, ``atol=1e-8``, ``escape_norm=1e3``).
+    n_points : int, optional
+        Number of output points.
 
     Returns
     -------
@@ -373,9 +382,11 @@ def fly(mode: str = "interpolate", fixed_at: float = 2.0, params: dict | None = 
     ('diverged', True)
     """
     from nlctrl_helpers.core.simulation import simulate
+    from nlctrl_helpers.core.simulation import solver_options as merge
 
     system = scheduled_pitch_system(mode, fixed_at=float(fixed_at) if mode == "fixed" else 2.0)
-    options = {"rtol": 1e-6, "atol": 1e-8, "escape_norm": 1e3, "n_points": 401, **kwargs}
+    options = merge(solver_options, rtol=1e-6, atol=1e-8, escape_norm=1e3)
+    options["n_points"] = n_points
     key = (mode, float(fixed_at), system.resolve_params(params), tuple(sorted(options.items())))
     if key not in _FLIGHTS:
         if len(_FLIGHTS) > 64:

@@ -98,7 +98,9 @@ def steering_panel(backend: str = "auto", *, t_final: float = _T_FINAL):
         gains = {p.name: values[p.name] for p in GAIN_PARAMS}
         # picture accuracy (paths within 1 mm of a tight solve; a pixel is ~2 cm); parking
         # at 1 mm spares the solver the last decades of z1
-        traj = simulate_robot(_pose0(values), t, gains, rtol=1e-5, atol=1e-6, park_radius=1e-3)
+        traj = simulate_robot(
+            _pose0(values), t, gains, solver_options={"rtol": 1e-5, "atol": 1e-6}, park_radius=1e-3
+        )
         if traj.ok:
             store["path"].update(traj.x)
             z = to_polar(traj.x)

@@ -20,6 +20,7 @@ Examples
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import cache
 
@@ -28,6 +29,7 @@ import sympy as sp
 
 from nlctrl_helpers.core._validate import finite_array, finite_scalar, positive
 from nlctrl_helpers.core.simulation import Trajectory, simulate, simulate_batch
+from nlctrl_helpers.core.simulation import solver_options as _solver_options
 from nlctrl_helpers.core.systems import Parameter, SymbolicSystem
 from nlctrl_helpers.course.nb06_wheeled_robot.unicycle import (
     THETA,
@@ -169,8 +171,7 @@ def simulate_robot(
     v_max: float = 1.0,
     w_max: float = 1.0,
     park_radius: float = 1e-6,
-    rtol: float = 1e-8,
-    atol: float = 1e-12,
+    solver_options: Mapping | None = None,
     n_points: int = 401,
 ) -> Trajectory:
     """Simulate the steered robot from one start pose (Cartesian closed loop).
@@ -187,9 +188,12 @@ def simulate_robot(
         Input limits, see :func:`cartesian_closed_loop`.
     park_radius : float, optional
         Parking radius [m].
-    rtol, atol, n_points : optional
-        Solver tolerances and number of output points. The default ``atol``
-        is small because the position shrinks to ``park_radius``.
+    solver_options : mapping, optional
+        Solver keywords for :func:`~nlctrl_helpers.core.simulation.simulate`
+        (``method``, ``rtol``, ``atol``, ...; defaults ``rtol=1e-8``, ``atol=1e-12``:
+        ``atol`` is small because the position shrinks to ``park_radius``).
+    n_points : int, optional
+        Number of output points.
 
     Returns
     -------
@@ -204,7 +208,8 @@ def simulate_robot(
     """
     system = cartesian_closed_loop(saturation)
     values = _params(gains, saturation, park_radius, v_max, w_max)
-    return simulate(system, pose0, t, values, rtol=rtol, atol=atol, n_points=n_points)
+    options = _solver_options(solver_options, rtol=1e-8, atol=1e-12)
+    return simulate(system, pose0, t, values, n_points=n_points, **options)
 
 
 def simulate_robot_batch(
@@ -216,14 +221,14 @@ def simulate_robot_batch(
     v_max: float = 1.0,
     w_max: float = 1.0,
     park_radius: float = 1e-6,
-    rtol: float = 1e-7,
-    atol: float = 1e-11,
+    solver_options: Mapping | None = None,
     n_points: int = 201,
 ) -> Trajectory:
     """Simulate many start poses at once (one vectorised solve).
 
     Parameters are those of :func:`simulate_robot`, with ``poses`` of shape
-    ``(3, m)``, one start pose per column.
+    ``(3, m)``, one start pose per column (``solver_options`` defaults
+    ``rtol=1e-7``, ``atol=1e-11``).
 
     Returns
     -------
@@ -238,7 +243,8 @@ def simulate_robot_batch(
     """
     system = cartesian_closed_loop(saturation)
     values = _params(gains, saturation, park_radius, v_max, w_max)
-    return simulate_batch(system, poses, t, values, rtol=rtol, atol=atol, n_points=n_points)
+    options = _solver_options(solver_options, rtol=1e-7, atol=1e-11)
+    return simulate_batch(system, poses, t, values, n_points=n_points, **options)
 
 
 def simulate_polar(z0, t=20.0, gains=None, *, n_points: int = 401) -> Trajectory:
