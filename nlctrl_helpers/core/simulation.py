@@ -306,7 +306,22 @@ def _budget_name(clock) -> str:
     return "wall-clock budget" if clock is _time.perf_counter else "CPU-time budget"
 
 
-def _check_common(method, rtol, atol, escape_norm, max_steps, max_wall, max_step=np.inf):
+@dataclass(frozen=True)
+class _Options:
+    """The checked solver keywords of one call (see :func:`_check_common`)."""
+
+    method: str
+    rtol: float
+    atol: float
+    escape_norm: float
+    max_steps: int
+    max_wall: float | None
+    max_step: float
+
+
+def _check_common(
+    method, rtol, atol, escape_norm, max_steps, max_wall, max_step=np.inf
+) -> _Options:
     if not isinstance(method, str) or method not in _METHODS:
         raise ValueError(f"method must be one of {sorted(_METHODS)}, got {method!r}")
     finite_scalar(rtol, "rtol", low=0.0, high=1.0, low_open=True)
@@ -320,6 +335,7 @@ def _check_common(method, rtol, atol, escape_norm, max_steps, max_wall, max_step
         finite_scalar(max_wall, "max_wall", low=0.0, low_open=True)
     if not (isinstance(max_step, float | int) and max_step == np.inf):
         finite_scalar(max_step, "max_step (a step size > 0, or inf)", low=0.0, low_open=True)
+    return _Options(method, rtol, atol, escape_norm, max_steps, max_wall, max_step)
 
 
 def _require_kind(system, kind: str, func: str):
@@ -931,32 +947,16 @@ def _rhs_for(system, u_const, u_fn, pvals):
     return g, describe, call_u
 
 
-def _budget_hint(max_wall, max_steps) -> str:
-    now = f"{_DEFAULT_CPU:g} s of CPU time" if max_wall is None else f"{max_wall:g} s"
+def _budget_hint(opts: _Options) -> str:
+    wall = opts.max_wall
+    now = f"{_DEFAULT_CPU:g} s of CPU time" if wall is None else f"{wall:g} s"
     return (
         f"; to go further pass a larger max_wall (now {now}) or max_steps (now "
-        f"{max_steps}), a shorter t, a looser rtol, or method='Radau' if the system is stiff"
+        f"{opts.max_steps}), a shorter t, a looser rtol, or method='Radau' if the system is stiff"
     )
 
 
-def _solve_single(
-    system,
-    x0,
-    t_eval,
-    pvals,
-    u_const,
-    u_fn,
-    *,
-    method,
-    rtol,
-    atol,
-    escape_norm,
-    max_steps,
-    max_step,
-    deadline,
-    max_wall,
-    clock=_time.perf_counter,
-):
+def _solve_single(system, x0, t_eval, pvals, u_const, u_fn, opts: _Options, deadline, clock):
     """One checked run. Returns ``(single, status, message, estimate, note, method)``."""
     g, describe, call_u = _rhs_for(system, u_const, u_fn, pvals)
     exact = None
@@ -984,12 +984,12 @@ def _solve_single(
                 method=meth,
                 rtol=rt,
                 atol=at,
-                escape_norm=escape_norm,
-                max_steps=max_steps,
+                escape_norm=opts.escape_norm,
+                max_steps=opts.max_steps,
                 deadline=deadline,
                 clock=clock,
                 jac=jac,
-                max_step=max_step,
+                max_step=opts.max_step,
                 describe=describe,
                 detect_stiff=stiff_ok and meth in _EXPLICIT,
                 record=record,
@@ -1002,16 +1002,17 @@ def _solve_single(
 
     prefix = ""
     try:
-        res, status, note, est = _checked(make_run(method, True), t_eval, rtol, atol)
+        method = opts.method
+        res, status, note, est = _checked(make_run(method, True), t_eval, opts.rtol, opts.atol)
     except _SwitchStiff as exc:
         prefix = f"{exc}: switched from {method} to Radau; "
         method = "Radau"
-        res, status, note, est = _checked(make_run(method, False), t_eval, rtol, atol)
+        res, status, note, est = _checked(make_run(method, False), t_eval, opts.rtol, opts.atol)
     if status == "budget":
         if res.status != "budget":
-            message = f"reached the final time, but {note}" + _budget_hint(max_wall, max_steps)
+            message = f"reached the final time, but {note}" + _budget_hint(opts)
         else:
-            message = res.message + _budget_hint(max_wall, max_steps)
+            message = res.message + _budget_hint(opts)
     elif status == "inaccurate":
         message = note
     else:
@@ -1097,7 +1098,7 @@ def simulate(
     'ok'
     """
     _require_kind(system, "continuous", "simulate")
-    _check_common(method, rtol, atol, escape_norm, max_steps, max_wall, max_step)
+    opts = _check_common(method, rtol, atol, escape_norm, max_steps, max_wall, max_step)
     x0 = finite_array(x0, "x0", shape=(system.n_states,))
     t_eval = _time_grid(t, n_points)
     pvals = system.resolve_params(params)
@@ -1108,21 +1109,7 @@ def simulate(
     if u_fn is not None:
         _check_u_shape(system, u_fn, t_eval[0], x0)
     res, status, message, est, note, method_used = _solve_single(
-        system,
-        x0,
-        t_eval,
-        pvals,
-        u_const,
-        u_fn,
-        method=method,
-        rtol=rtol,
-        atol=atol,
-        escape_norm=escape_norm,
-        max_steps=max_steps,
-        max_step=max_step,
-        deadline=clock() + budget,
-        max_wall=max_wall,
-        clock=clock,
+        system, x0, t_eval, pvals, u_const, u_fn, opts, clock() + budget, clock
     )
     t_out, x_out = t_eval, res.y
     t_escape = None
@@ -1362,14 +1349,9 @@ def simulate_batch(
         raise ValueError(
             f"method must be one of {['auto', 'DP45', *sorted(_METHODS)]}, got {method!r}"
         )
-    _check_common(
-        "RK45" if method in ("DP45", "auto") else method,
-        rtol,
-        atol,
-        escape_norm,
-        max_steps,
-        max_wall,
-        max_step,
+    per_run = method in ("DP45", "auto", "RK45")
+    opts = _check_common(
+        "RK45" if per_run else method, rtol, atol, escape_norm, max_steps, max_wall, max_step
     )
     X0 = finite_array(X0, "X0", ndim=2)
     if X0.shape[0] != system.n_states:
@@ -1396,7 +1378,7 @@ def simulate_batch(
     start = _time.perf_counter()
     clock, budget = _clock(max_wall)
     deadline = clock() + budget
-    if method in ("auto", "DP45", "RK45"):
+    if per_run:
         fun = _batch_fun(system, u_const, pvals, m)
         common = dict(
             escape_norm=escape_norm,
@@ -1420,21 +1402,7 @@ def simulate_batch(
                 break
             uj = u_const if u_const is None or np.ndim(u_const) == 1 else u_const[:, j]
             res, st, msg, e, _, _ = _solve_single(
-                system,
-                X0[:, j],
-                t_eval,
-                pvals,
-                uj,
-                None,
-                method=method,
-                rtol=rtol,
-                atol=atol,
-                escape_norm=escape_norm,
-                max_steps=max_steps,
-                max_step=max_step,
-                deadline=deadline,
-                max_wall=max_wall,
-                clock=clock,
+                system, X0[:, j], t_eval, pvals, uj, None, opts, deadline, clock
             )
             y[:, j] = res.y
             if st == "escaped":
@@ -1472,7 +1440,7 @@ def simulate_batch(
         elif kind == "unfinished":
             text += (
                 f" ({budget_message or 'budget ran out'}; reached t={t_reached[cols].min():.6g} "
-                f"of {t_eval[-1]:g}{_budget_hint(max_wall, max_steps)})"
+                f"of {t_eval[-1]:g}{_budget_hint(opts)})"
             )
         elif kind == "inaccurate":
             text += (
@@ -1512,7 +1480,7 @@ def simulate_batch(
         nfev=nfev,
         nsteps=nsteps,
         wall_time=_time.perf_counter() - start,
-        method="DP45" if method in ("auto", "DP45", "RK45") else method,
+        method="DP45" if per_run else method,
         run_status=run_status,
         t_reached=t_reached,
         t_bound=t_bound,
