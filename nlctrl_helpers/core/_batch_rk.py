@@ -289,6 +289,7 @@ def integrate_batch(
     t = np.full(m, t0)
     y = y0.astype(float).copy()
     nxt = np.ones(m, dtype=int)
+    t_mark = np.full(m, t0)
     rt, at = rtol_all.copy(), atol_all.copy()
     budget_message = ""
     iterations = 0
@@ -319,6 +320,19 @@ def integrate_batch(
             if iterations > max_steps:
                 budget_message = f"step budget of {max_steps} steps ran out"
                 break
+            # every column hopeless at 100x the budget (even if steps grew), none blowing
+            # up (a blow-up is classified, not cut short): stop now and say why
+            if iterations % 64 == 0:
+                mean_h = (t - t_mark[cols]) / 64  # the progress of the last 64 iterations
+                t_mark[cols] = t
+                calm = np.all(np.abs(y).max(axis=0) <= 10 * (1 + norm0[cols]))
+                need = float(np.min((tf - t) / mean_h)) if calm else 0.0
+                if need > 100 * (max_steps - iterations):
+                    budget_message = (
+                        f"step budget of {max_steps} steps cannot reach the final time "
+                        f"(about {need:.2g} more steps at the recent step sizes)"
+                    )
+                    break
             if clock() > deadline:
                 budget_message = (
                     "wall-clock budget ran out"

@@ -376,7 +376,7 @@ class _Single:
     """One run of :func:`_integrate`."""
 
     y: np.ndarray  # (n, N), NaN where not reached
-    status: str  # ok, escaped, diverged, budget, error, stiff
+    status: str  # ok, escaped, diverged, budget, error
     message: str
     reached: bool
     t_reached: float
@@ -386,6 +386,7 @@ class _Single:
     nsteps: int = 0
     peak: float = 0.0
     dense: list = field(default_factory=list)  # (t_end, interpolant) of steps with outputs
+    note: str = ""  # e.g. the switch to an implicit method
     steps: tuple = ()  # (t (k,), y (n, k)): the end points of the accepted steps
 
 
@@ -415,8 +416,10 @@ def _integrate(
     status ``"error"`` (``describe(t, y)`` names the signal). Past
     ``escape_norm`` the run is watched up to :func:`escape_cap`, then classified
     (finite escape or divergence). With ``detect_stiff`` (explicit methods) a
-    step held at the stability limit of a stable Jacobian ends the run with
-    status ``"stiff"``: the caller re-solves with an implicit method.
+    step held at the stability limit of a stable Jacobian switches to Radau
+    from there (``_Single.note`` says so). Every 256 steps the steps still needed
+    at the current step size are estimated: a run that would need more than 100x
+    its remaining ``max_steps`` stops at once with status ``"budget"`` and says so.
 
     ``record="dense"`` keeps the interpolant of every step that holds output
     times (``_Single.dense``); ``record="steps"`` keeps every step's end point
@@ -457,32 +460,33 @@ def _integrate(
         )
 
     bad_value = np.full(n, np.inf)
-    if explicit:
 
-        def flat_fun(t, y):
-            counter[0] += 1
-            if counter[0] % 64 == 0 and clock() > deadline:
-                raise BudgetExceeded(budget_name)
-            try:
-                return fun(t, y)
-            except (OverflowError, ZeroDivisionError, ValueError):
-                return bad_value  # non-finite: the solver rejects the step
+    def explicit_fun(t, y):
+        counter[0] += 1
+        if counter[0] % 64 == 0 and clock() > deadline:
+            raise BudgetExceeded(budget_name)
+        try:
+            return fun(t, y)
+        except (OverflowError, ZeroDivisionError, ValueError):
+            return bad_value  # non-finite: the solver rejects the step
 
-    else:
+    def implicit_fun(t, y):
+        counter[0] += 1
+        if counter[0] % 16 == 0 and clock() > deadline:
+            raise BudgetExceeded(budget_name)
+        out = safe(t, y)
+        if out is None:
+            raise _NonFinite
+        return out
 
-        def flat_fun(t, y):
-            counter[0] += 1
-            if counter[0] % 16 == 0 and clock() > deadline:
-                raise BudgetExceeded(budget_name)
-            out = safe(t, y)
-            if out is None:
-                raise _NonFinite
-            return out
+    def solver_for(meth):
+        kw = {"rtol": rtol, "atol": atol, "max_step": max_step}
+        if jac is not None and meth in ("Radau", "BDF", "LSODA"):
+            kw["jac"] = jac
+        return _METHODS[meth], kw, explicit_fun if meth in _EXPLICIT else implicit_fun
 
-    solver_cls = _METHODS[method]
-    kwargs = {"rtol": rtol, "atol": atol, "max_step": max_step}
-    if jac is not None and method in ("Radau", "BDF", "LSODA"):
-        kwargs["jac"] = jac
+    solver_cls, kwargs, flat_fun = solver_for(method)
+    stiff_note = ""
 
     status, message = "ok", "reached the final time"
     next_idx = 1
@@ -491,6 +495,7 @@ def _integrate(
     t_escape = math.nan
     peak = norm0
     mark_t, mark_n = t0, 0
+    pred_t = t0
     h_last = 0.0
 
     def classify(t_now):
@@ -592,7 +597,22 @@ def _integrate(
                     if (tf - t_now) / h_mean > 5000:
                         text = _stiffness(fun, jac, t_now, y_now, h_mean)
                         if text:
-                            raise _Stop("stiff", text)
+                            # go on from here with an implicit method (no restart from t0)
+                            stiff_note = f"{text}: switched from {method} to Radau there"
+                            method, explicit, detect_stiff = "Radau", False, False
+                            solver_cls, kwargs, flat_fun = solver_for(method)
+                            solver = solver_cls(flat_fun, t_now, y_now.copy(), tf, **kwargs)
+                            continue
+                if nsteps % 256 == 0:
+                    # hopeless at 100x the budget even if the steps grew: stop now, say why
+                    h_mean = (t_now - pred_t) / 256  # the progress of the last 256 steps
+                    pred_t = t_now
+                    need = (tf - t_now) / h_mean if r_new <= 10 * (1 + norm0) else 0.0
+                    if need > 100 * (max_steps - nsteps):
+                        raise BudgetExceeded(
+                            f"step budget of {max_steps} steps cannot reach the final time "
+                            f"(about {need:.2g} more steps at the recent h={h_mean:.2g})"
+                        )
         except BudgetExceeded as exc:
             status = "budget"
             message = f"{exc} ran out at t={t_reached:.6g} (of {tf:g})"
@@ -639,8 +659,9 @@ def _integrate(
         counter[0],
         nsteps,
         peak,
-        dense_parts,
-        (np.array(step_t), np.array(step_y).T if step_y else np.empty((n, 0))),
+        dense=dense_parts,
+        steps=(np.array(step_t), np.array(step_y).T if step_y else np.empty((n, 0))),
+        note=stiff_note,
     )
 
 
@@ -885,10 +906,6 @@ def _evaluate_outputs(system, t, x, u_const, u_fn, pvals):
     return res
 
 
-class _SwitchStiff(Exception):
-    pass
-
-
 def _rhs_for(system, u_const, u_fn, pvals):
     """Return ``(g, describe, raw_g)`` for one run: g(t, x) (fast), describe(t, x) -> str."""
     nf = system.numeric_rhs()
@@ -977,7 +994,7 @@ def _solve_single(system, x0, t_eval, pvals, u_const, u_fn, opts: _Options, dead
 
     def make_run(meth, stiff_ok):
         def run(rt, at, times, record=""):
-            res = _integrate(
+            return _integrate(
                 g,
                 x0,
                 times,
@@ -994,20 +1011,12 @@ def _solve_single(system, x0, t_eval, pvals, u_const, u_fn, opts: _Options, dead
                 detect_stiff=stiff_ok and meth in _EXPLICIT,
                 record=record,
             )
-            if res.status == "stiff":
-                raise _SwitchStiff(res.message)
-            return res
 
         return run
 
-    prefix = ""
-    try:
-        method = opts.method
-        res, status, note, est = _checked(make_run(method, True), t_eval, opts.rtol, opts.atol)
-    except _SwitchStiff as exc:
-        prefix = f"{exc}: switched from {method} to Radau; "
-        method = "Radau"
-        res, status, note, est = _checked(make_run(method, False), t_eval, opts.rtol, opts.atol)
+    res, status, note, est = _checked(make_run(opts.method, True), t_eval, opts.rtol, opts.atol)
+    prefix = f"{res.note}; " if res.note else ""
+    method = "Radau" if res.note else opts.method
     if status == "budget":
         if res.status != "budget":
             message = f"reached the final time, but {note}" + _budget_hint(opts)

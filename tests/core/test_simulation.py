@@ -62,7 +62,7 @@ def test_step_budget_and_wall_budget_end_the_run():
     assert tr.status == "budget"
     assert "step budget of 50 steps" in tr.message
     assert tr.t[-1] < 50.0
-    tr = simulate(stiff, [1.0, 0.0], 1e4, method="RK23", max_wall=0.05)
+    tr = simulate(stiff, [1.0, 0.0], 1e4, method="RK23", max_wall=0.05, max_steps=10**9)
     assert tr.status == "budget"
     assert "wall-clock budget" in tr.message
 

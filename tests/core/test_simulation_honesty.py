@@ -195,8 +195,11 @@ def test_solver_options_merge_over_defaults_and_name_the_allowed_keys():
         solver_options([("rtol", 1e-6)])
 
 
-def test_default_budget_counts_cpu_time_and_says_so():
+def test_a_hopeless_horizon_stops_at_once_and_says_what_to_change():
     osc = SymbolicSystem([x, y], [y, -x])
-    tr = simulate(osc, [1.0, 0.0], 1e9)  # hopeless horizon: stops on the default budget
-    assert tr.status == "budget" and "CPU-time budget" in tr.message
-    assert "max_wall (now 2 s of CPU time)" in tr.message
+    tr = simulate(osc, [1.0, 0.0], 1e9)  # ~1e9 steps at any tolerance: no waiting for it
+    assert tr.status == "budget" and "cannot reach the final time" in tr.message
+    assert "max_wall (now 2 s of CPU time)" in tr.message and "max_steps" in tr.message
+    tb = simulate_batch(osc, np.ones((2, 3)), 1e9)
+    assert tb.status == "budget" and "cannot reach the final time" in tb.message
+    assert set(tb.run_status) == {"unfinished"}
