@@ -1208,11 +1208,15 @@ def _batch_checked(fun, X0, t_eval, rtol, atol, common):
     """Per-run DP45 with the per-run accuracy check of :func:`_checked`, vectorised.
 
     Every run is integrated twice in one :func:`integrate_batch` call, at the
-    requested tolerances and at 10x looser ones (per-column tolerance arrays; the
-    loose columns output only the 41 check times), so the check costs arithmetic,
-    not a second pass of per-step overhead. Runs whose estimate is above the
-    requested tolerance (or whose two solves end differently) are re-solved 10x
-    and then 100x tighter, each checked against the one before.
+    requested tolerances and at 10x tighter ones (per-column tolerance arrays; the
+    check columns output only the 41 check times), so the check costs arithmetic,
+    not a second pass of per-step overhead: ``max |x - x'|`` estimates each run's
+    error (the tight run is the more accurate one). Tighter, not looser as for
+    :func:`simulate`: DP45's global error at 10x looser tolerances is often above
+    the requested tolerance (about 40% of the runs of a pendulum portrait), which
+    would send those runs to a re-solve. Runs whose estimate is above the requested
+    tolerance (or whose two solves end differently) are re-solved 100x tighter and
+    checked against the 10x solve.
     """
     n, m = X0.shape
 
@@ -1224,9 +1228,10 @@ def _batch_checked(fun, X0, t_eval, rtol, atol, common):
 
     everyone = np.arange(m)
     idx = _check_grid(t_eval.size)
+    r1, a1 = max(rtol / 10, _MIN_RTOL), atol / 10
     both = run(
-        np.repeat([rtol, min(rtol * 10, 0.1)], m),
-        np.repeat([atol, atol * 10], m),
+        np.repeat([rtol, r1], m),
+        np.repeat([atol, a1], m),
         np.concatenate([everyone, everyone]),
         coarse=np.repeat([False, True], m),
         coarse_idx=idx,
@@ -1244,25 +1249,20 @@ def _batch_checked(fun, X0, t_eval, rtol, atol, common):
     # escaped runs are not checked here (their escape time is an estimate, and per-run
     # steps cannot report a false escape caused by other runs)
     cand = ((codes == 1) | (codes == 3)) & reached
-    d = _max_diff(y[:, :, idx], c1.y[:, :, idx])  # (n, m): over-estimates each run's error
+    d = _max_diff(y[:, :, idx], c1.y[:, :, idx])  # (n, m): estimates each run's error
     good = cand & (c1.codes == codes) & c1.reached & np.all(d <= _tol_scale(y, rtol, atol), axis=0)
     est[good] = d.max(axis=0)[good]
     unchecked = cand & (c1.codes == 0)
     status[unchecked] = "unfinished"
     pending = cand & ~good & ~unchecked
-    prev_y = y
-    for k in (1, 2):
-        cols = np.flatnonzero(pending)
-        if not cols.size:
-            break
-        # off: re-solve those runs 10x (then 100x) tighter, checked against the last solve
-        ck = run(max(rtol / 10**k, _MIN_RTOL), atol / 10**k, cols)
+    cols = np.flatnonzero(pending)
+    if cols.size:
+        # off: re-solve those runs 100x tighter, checked against the 10x solve
+        ck = run(max(rtol / 100, _MIN_RTOL), atol / 100, cols)
         nfev += ck.nfev
-        d = _max_diff(ck.y, prev_y[:, cols])
-        same = (ck.codes == codes[cols]) & ck.reached & reached[cols]
+        d = _max_diff(ck.y[:, :, idx], c1.y[:, cols][:, :, idx])
+        same = (ck.codes == c1.codes[cols]) & ck.reached & c1.reached[cols]
         agree = same & np.all(d <= _tol_scale(ck.y, rtol, atol), axis=0)
-        prev_y = prev_y.copy()
-        prev_y[:, cols] = ck.y
         y[:, cols] = ck.y
         codes[cols], reached[cols] = ck.codes, ck.reached
         t_escape[cols], t_bound[cols], t_reached[cols] = ck.t_escape, ck.t_bound, ck.t_reached
@@ -1494,7 +1494,7 @@ def simulate_batch(
         t_reached=t_reached,
         t_bound=t_bound,
         error_estimate=est,
-        accuracy="per run: re-solved at 10x looser (and where needed tighter) tolerances",
+        accuracy="per run: re-solved at 10x (and where needed 100x) tighter tolerances",
     )
 
 
