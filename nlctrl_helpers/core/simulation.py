@@ -813,8 +813,8 @@ def _checked(run, t_eval, rtol, atol):
     error: "ok" when it is within the requested tolerance. A looser solve takes
     fewer steps than a tighter one, which keeps the check cheap.
 
-    Otherwise the run is re-solved 10x and then 100x tighter, each checked against
-    the one before (``max |x_k - x_{k-1}|`` over-estimates the error of ``x_k``);
+    Otherwise the run is re-solved 10x, 100x and then 1000x tighter, each checked
+    against the one before (``max |x_k - x_{k-1}|`` over-estimates the error of ``x_k``);
     the first that agrees is returned, else the tightest, as ``"inaccurate"``.
     Returns ``(result, status, note, error_estimate)``.
     """
@@ -846,7 +846,7 @@ def _checked(run, t_eval, rtol, atol):
     # the main run is off: re-solve 10x, then 100x tighter, each checked against the last
     prev, off = main, _difference(main, c1, idx)[0].max() if main.reached else math.inf
     est = np.array([math.inf])
-    for k in (1, 2):
+    for k in (1, 2, 3):
         rk, ak = max(rtol / 10**k, _MIN_RTOL), atol / 10**k
         ck = run(rk, ak, t_eval, "dense")
         if ck.status == "budget":

@@ -55,7 +55,7 @@ def _note(tr) -> str | None:
         return f"diverged: escaped at t = {tr.t_escape:.2f} s"
     if tr.status == "diverged":
         return f"diverged: past the escape bound at t = {tr.t_bound:.2f} s"
-    if tr.ok and tr.t_bound is not None:
+    if tr.status == "ok" and getattr(tr, "t_bound", None) is not None:
         return (
             f"large transient: past the escape bound at t = {tr.t_bound:.2f} s, then back "
             f"(peak |x| = {np.nanmax(np.abs(tr.x)):.3g})"
