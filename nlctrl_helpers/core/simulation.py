@@ -815,7 +815,8 @@ def _checked(run, t_eval, rtol, atol):
 
     Otherwise the run is re-solved 10x, 100x and then 1000x tighter, each checked
     against the one before (``max |x_k - x_{k-1}|`` over-estimates the error of ``x_k``);
-    the first that agrees is returned, else the tightest, as ``"inaccurate"``.
+    the first that agrees is returned, else the run at the requested tolerance, as
+    ``"inaccurate"``.
     Returns ``(result, status, note, error_estimate)``.
     """
     main = run(rtol, atol, t_eval, "dense")
@@ -865,12 +866,14 @@ def _checked(run, t_eval, rtol, atol):
             return ck, ck.status, note, float(est.max())
         prev = ck
     if prev.status in ("ok", "diverged") and prev.reached:
+        # no tier agreed with the one before: none is certified, so the run at the requested
+        # tolerance is returned (a tighter one is not better on a sensitive path)
         note = (
             f"inaccurate: estimated error {est.max():.2g} above the requested tolerance even "
-            f"re-solved at rtol={rk:g}; try method='Radau', a smaller max_step, or a shorter "
-            "horizon"
+            f"re-solved at rtol={rk:g} (the run at rtol={rtol:g} is returned); try "
+            "method='Radau', a smaller max_step, or a shorter horizon"
         )
-        return prev, "inaccurate", note, float(est.max())
+        return (main if main.reached else prev), "inaccurate", note, float(est.max())
     return prev, prev.status, f"(the status of the re-solve at rtol={rk:g})", math.nan
 
 
