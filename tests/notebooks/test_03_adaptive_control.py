@@ -39,7 +39,10 @@ def test_scheduling_prompt(nbk):
     n_before = nbk.value("len(p_sched.artists[0].get_ydata())")
     nbk.run("p_sched.set(controller='fixed, designed at 2 kPa')")
     diverged = status(nbk, "p_sched")
-    assert nbk.value("p_sched.ok") and diverged.startswith("diverged: escaped at t = ")
+    # exponential growth, no finite escape time: "past the escape bound" (issue 18)
+    assert nbk.value("p_sched.ok") and diverged.startswith(
+        "diverged: past the escape bound at t = "
+    )
     assert float(diverged.split("t = ")[1].split()[0]) > 10.0  # once the aircraft is fast
     after = nbk.value("p_sched.artists[0].get_ydata().tolist()")
     assert len(after) < n_before  # drawn up to the escape
@@ -81,7 +84,7 @@ def test_second_order_prompt(nbk):
     nbk.run("p_two.set(law='Lyapunov')")
     assert status(nbk, "p_two").startswith("converged: theta1 = -1.00")
     nbk.run("p_two.set(law='MIT rule', A=3.0, gamma=40.0)")
-    assert status(nbk, "p_two").startswith("diverged: escaped")
+    assert status(nbk, "p_two").startswith("diverged: past the escape bound")
     nbk.run("p_two.set(law='Lyapunov')")
     lyapunov = status(nbk, "p_two")
     assert lyapunov.startswith(("converged", "tracking error -> 0")), lyapunov
