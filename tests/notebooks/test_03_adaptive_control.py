@@ -84,7 +84,8 @@ def test_second_order_prompt(nbk):
     nbk.run("p_two.set(law='Lyapunov')")
     assert status(nbk, "p_two").startswith("converged: theta1 = -1.00")
     nbk.run("p_two.set(law='MIT rule', A=3.0, gamma=40.0)")
-    assert status(nbk, "p_two").startswith("diverged: past the escape bound")
+    # grows without a finite escape time: never "ok", and says the estimates run off
+    assert status(nbk, "p_two").startswith(("diverged: past the escape bound", "estimates DIVERGE"))
     nbk.run("p_two.set(law='Lyapunov')")
     lyapunov = status(nbk, "p_two")
     assert lyapunov.startswith(("converged", "tracking error -> 0")), lyapunov
