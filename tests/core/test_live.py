@@ -28,11 +28,51 @@ def test_agrees_with_simulate_and_evaluates_outputs():
 
 
 def test_finite_escape_time_is_located():
-    # x = 1/(1 - t) passes 1e3 at t = 0.999; the grid (0.02 s) is refined 100 times
+    # x = 1/(1 - t) passes 1e3 at t = 0.999 and blows up at t = 1: simulate classifies the tail
     tr = live_simulate(SymbolicSystem([X], [X**2]), [1.0], 2.0, n_points=101, escape_norm=1e3)
-    assert tr.status == "escaped" and abs(tr.t_escape - 0.999) < 1e-3
+    assert tr.status == "escaped" and abs(tr.t_escape - 1.0) < 1e-3
+    assert abs(tr.t_bound - 0.999) < 2e-3
     assert tr.t[-1] == tr.t_escape and np.isnan(tr.x[0, -1]) and np.isfinite(tr.x[0, :-1]).all()
-    assert tr.x[0, -2] <= 1e3
+    np.testing.assert_allclose(tr.x[0, :-1], 1 / (1 - tr.t[:-1]), rtol=1e-4)
+
+
+def test_exponential_growth_is_divergence_not_escape():
+    # x = e^t passes 1e3 at t = ln 1000 = 6.91 but has no finite escape time
+    tr = live_simulate(SymbolicSystem([X], [X]), [1.0], 20.0, n_points=201, escape_norm=1e3)
+    assert tr.status == "diverged" and tr.t_escape is None
+    assert abs(tr.t_bound - np.log(1e3)) < 0.1 and tr.message.startswith("diverged")
+    assert "still past it at the final time" in tr.message
+
+
+def test_a_transient_past_the_bound_is_no_failure():
+    # x = 40 t^2 e^(-t) * 1e2 peaks at 2.2e3 (t = 2) and decays: past the bound, then back
+    t = sp.Symbol("t")
+    sysm = SymbolicSystem([X], [sp.diff(4e3 * t**2 * sp.exp(-t), t)], time=t)
+    tr = live_simulate(sysm, [0.0], 30.0, n_points=301, escape_norm=1e3)
+    assert tr.status == "ok", tr.message
+    exact = 4e3 * tr.t**2 * np.exp(-tr.t)
+    assert np.abs(tr.x[0]).max() > 1e3 and np.abs(tr.x[0] - exact).max() < 1e-3
+
+
+def test_ok_means_within_the_requested_tolerance():
+    # the damped oscillator's exact solution: the error is within 10 (atol + rtol max|x|)
+    w, z = 3.0, 0.1
+    sysm = SymbolicSystem([X, V], [V, -(w**2) * X - 2 * z * w * V])
+    tr = live_simulate(sysm, [1.0, 0.0], 20.0, n_points=401, rtol=1e-6, atol=1e-9)
+    wd = w * np.sqrt(1 - z**2)
+    exact = np.exp(-z * w * tr.t) * (np.cos(wd * tr.t) + z * w / wd * np.sin(wd * tr.t))
+    err = np.abs(tr.x[0] - exact).max()
+    assert tr.status == "ok" and err <= 10 * (1e-9 + 1e-6 * 1.0)
+    assert tr.error_estimate >= err and "estimated error" in tr.accuracy
+
+
+def test_a_sensitive_run_is_inaccurate_not_ok():
+    # Lorenz over 60 s: solves 100x apart in tolerance disagree by O(10): never "ok"
+    y, zz = sp.symbols("y z")
+    lorenz = SymbolicSystem([X, y, zz], [10 * (y - X), X * (28 - zz) - y, X * y - 8 / 3 * zz])
+    tr = live_simulate(lorenz, [1.0, 1.0, 1.0], 60.0, n_points=601, escape_norm=1e6)
+    assert tr.status == "inaccurate" and "inaccurate" in tr.message
+    assert tr.error_estimate > 1.0
 
 
 def test_bad_input_names_the_argument():

@@ -177,7 +177,8 @@ def limit_cycle(
         Output samples of the simulation.
     fast : bool, optional
         Integrate with :func:`~nlctrl_helpers.core.live.live_simulate` (LSODA stepped in
-        Fortran, same tolerance: 5-10x faster, for live panels) instead of ``simulate``.
+        Fortran, checked for accuracy the same way; faster for live panels) instead of
+        ``simulate``.
 
     Returns
     -------
