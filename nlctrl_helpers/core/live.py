@@ -20,7 +20,7 @@ import numpy as np
 from scipy.integrate import ODEintWarning, odeint
 
 from nlctrl_helpers.core._validate import positive
-from nlctrl_helpers.core.simulation import Trajectory, _max_diff, _tol_scale, simulate
+from nlctrl_helpers.core.simulation import Trajectory, simulate, tolerance_scale
 
 __all__ = ["live_simulate"]
 
@@ -147,8 +147,8 @@ def live_simulate(
     if k >= 2:
         loose, ok_l, reached_l, _, nfev_l, _ = solve(x0, check_t, min(10 * rtol, 0.1), 10 * atol)
         nfev += nfev_l
-        est = _max_diff(x[:, :k], loose) if ok_l and reached_l == k else np.full(n, np.inf)
-        if np.all(est <= _tol_scale(x[:, :k], rtol, atol)):
+        est = _max_abs_diff(x[:, :k], loose) if ok_l and reached_l == k else np.full(n, np.inf)
+        if np.all(est <= tolerance_scale(x[:, :k], rtol, atol)):
             note = f"estimated error at most {est.max():.2g} (re-solved at rtol={10 * rtol:g})"
         else:
             # re-solve 10x, then 100x tighter, each checked against the one before
@@ -160,9 +160,9 @@ def live_simulate(
                 nfev += nfev_t
                 if not (ok_t and reached_t == k):
                     break
-                est = _max_diff(tight, prev)
+                est = _max_abs_diff(tight, prev)
                 prev = tight
-                if np.all(est <= _tol_scale(tight, rtol, atol)):
+                if np.all(est <= tolerance_scale(tight, rtol, atol)):
                     x = x.copy()
                     x[:, :k] = tight
                     status = "ok"
@@ -211,3 +211,8 @@ def _trajectory(system, t, x, pvals, status, message, t_escape, nfev, nsteps, st
         wall_time=time.perf_counter() - start, method="LSODA", error_estimate=estimate,
         accuracy=accuracy, t_bound=t_bound,
     )  # fmt: skip
+
+
+def _max_abs_diff(a, b):
+    with np.errstate(all="ignore"):
+        return np.abs(a - b).max(axis=-1)  # per state

@@ -762,8 +762,17 @@ def _check_grid(N: int) -> np.ndarray:
     return np.unique(np.linspace(0, N - 1, min(N, 41)).round().astype(int))
 
 
-def _tol_scale(y, rtol, atol):
-    """Return the requested tolerance per state: atol + rtol * max_t |x_i| (y of shape (n, N))."""
+def tolerance_scale(y, rtol, atol):
+    """Return the error allowed per state: ``10 (atol + rtol max_t |x_i|)`` (y of shape (n, N)).
+
+    What "ok" promises for every state of a run (the tolerances bound the error per
+    step; a run's global error is typically a few times that).
+
+    Examples
+    --------
+    >>> tolerance_scale(np.array([[1.0, -2.0], [0.0, 0.5]]), 1e-6, 1e-9)
+    array([2.001e-05, 5.010e-06])
+    """
     with np.errstate(all="ignore"):
         return _TOL_FACTOR * (atol + rtol * np.nanmax(np.abs(y), axis=-1))
 
@@ -838,7 +847,7 @@ def _checked(run, t_eval, rtol, atol):
             return main, "escaped", "", math.nan
     elif main.reached and c1.status == main.status and c1.reached:
         est, count = _difference(main, c1, idx)
-        if np.all(est <= _tol_scale(main.y, rtol, atol)):
+        if np.all(est <= tolerance_scale(main.y, rtol, atol)):
             note = (
                 f"estimated error at most {est.max():.2g} (max |x - x'| over {count} times, "
                 f"x' re-solved at the looser rtol={r1:g}) within 10 (atol + rtol max|x_i|)"
@@ -858,7 +867,7 @@ def _checked(run, t_eval, rtol, atol):
             prev = ck
             continue
         est = _max_diff(ck.y, prev.y)
-        if np.all(est <= _tol_scale(ck.y, rtol, atol)):
+        if np.all(est <= tolerance_scale(ck.y, rtol, atol)):
             note = (
                 f"rtol={rtol:g} alone was not enough (its check was off by {off:.2g}): "
                 f"re-solved at rtol={rk:g}; estimated error at most {est.max():.2g}"
@@ -1253,7 +1262,8 @@ def _batch_checked(fun, X0, t_eval, rtol, atol, common):
     # steps cannot report a false escape caused by other runs)
     cand = ((codes == 1) | (codes == 3)) & reached
     d = _max_diff(y[:, :, idx], c1.y[:, :, idx])  # (n, m): estimates each run's error
-    good = cand & (c1.codes == codes) & c1.reached & np.all(d <= _tol_scale(y, rtol, atol), axis=0)
+    within = np.all(d <= tolerance_scale(y, rtol, atol), axis=0)
+    good = cand & (c1.codes == codes) & c1.reached & within
     est[good] = d.max(axis=0)[good]
     unchecked = cand & (c1.codes == 0)
     status[unchecked] = "unfinished"
@@ -1265,7 +1275,7 @@ def _batch_checked(fun, X0, t_eval, rtol, atol, common):
         nfev += ck.nfev
         d = _max_diff(ck.y[:, :, idx], c1.y[:, cols][:, :, idx])
         same = (ck.codes == c1.codes[cols]) & ck.reached & c1.reached[cols]
-        agree = same & np.all(d <= _tol_scale(ck.y, rtol, atol), axis=0)
+        agree = same & np.all(d <= tolerance_scale(ck.y, rtol, atol), axis=0)
         y[:, cols] = ck.y
         codes[cols], reached[cols] = ck.codes, ck.reached
         t_escape[cols], t_bound[cols], t_reached[cols] = ck.t_escape, ck.t_bound, ck.t_reached
@@ -1702,7 +1712,7 @@ def iterate_map(
     nf = system.numeric_rhs()
     g = nf.bind(u_const, pvals) if u_fn is None else None
     # with a callable input: bind the parameters once, pass u per step (scalar fast path)
-    step_fn = nf._fn_scalar if nf._fn_scalar is not None else nf.flat
+    step_fn = nf.scalar if nf.scalar is not None else nf.flat
     pfloat = [float(v) for v in pvals]
     out = np.full((system.n_states, m, n_steps + 1), np.nan)
     out[:, :, 0] = X

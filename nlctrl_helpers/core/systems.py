@@ -630,6 +630,23 @@ class NumericFunction:
         self._n_out = len(self.exprs)
 
     @property
+    def scalar(self):
+        """The math-module function of the flat arguments ``(t, *x, *u, *p)``, or ``None``.
+
+        About 5x faster than :attr:`flat` on Python floats (one point at a time), and
+        ``None`` when the expressions need numpy. It raises ``ValueError`` or
+        ``OverflowError`` where numpy would return NaN or inf.
+
+        Examples
+        --------
+        >>> import sympy as sp
+        >>> x = sp.Symbol("x")
+        >>> SymbolicSystem([x], [-2 * x]).numeric_rhs().scalar(0.0, 1.5)
+        [-3.0]
+        """
+        return self._fn_scalar
+
+    @property
     def flat(self):
         """The numpy function of the flat arguments ``(t, *x, *u, *p)``: one value per expression.
 
