@@ -31,8 +31,10 @@ import time
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests" / "notebooks"))
+sys.path.insert(0, str(ROOT / "tests_browser"))
 
 from kernel import KernelNotebook  # noqa: E402
+from labdriver import PANELS_IN_KERNEL  # noqa: E402
 
 WORST_MS = 50.0
 MEDIAN_2AXES_MS = 10.0
@@ -40,21 +42,11 @@ HIDPI_2AXES_MS = 15.0
 WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"
 
 # Runs in the notebook's kernel: TOP (displayed widget ids with their cell), POINTS.
-_SWEEP = r"""
-import gc, json, math, re, time
+_SWEEP = (
+    PANELS_IN_KERNEL
+    + r"""
+import json, math, re, time
 import numpy as np
-import ipywidgets as W
-from nlctrl_helpers.widgets.panels import Panel
-
-def walk(w):
-    yield w
-    for c in getattr(w, "children", ()) or ():
-        yield from walk(c)
-
-objs = gc.get_objects()
-panels = {p.widget.model_id: p for p in objs if isinstance(p, Panel) and not p.closed}
-shown = {w.model_id: w for w in objs
-         if isinstance(w, W.Widget) and getattr(w, "comm", None) is not None}
 
 def title_of(p):
     for d in walk(p.widget):
@@ -114,6 +106,7 @@ for cell, mid_ in TOP:
             canvas.handle_event({"type": "set_device_pixel_ratio", "device_pixel_ratio": 1})
         _result.append(entry)
 """
+)
 
 
 def displayed_widgets(nb) -> list[tuple[int, str]]:

@@ -478,9 +478,10 @@ class KernelProbe:
         self.client.stop_channels()
 
 
-# what every displayed panel holds, in the order the notebook shows them
-_PANELS_PROBE = """
-import gc, math
+# Kernel code: the open panels (``panels``, by widget model id) and the widgets with a
+# front end (``shown``); the browser probe and benchmarks/bench_panel_sweep.py both start so.
+PANELS_IN_KERNEL = """
+import gc
 import ipywidgets as W
 from nlctrl_helpers.widgets.panels import Panel
 
@@ -493,6 +494,13 @@ objs = gc.get_objects()
 panels = {p.widget.model_id: p for p in objs if isinstance(p, Panel) and not p.closed}
 shown = {w.model_id: w for w in objs
          if isinstance(w, W.Widget) and getattr(w, "comm", None) is not None}
+"""
+
+# what every displayed panel holds, in the order the notebook shows them
+_PANELS_PROBE = (
+    PANELS_IN_KERNEL
+    + """
+import math
 
 def plain(v):
     if isinstance(v, float) and not math.isfinite(v):
@@ -520,6 +528,7 @@ for mid in TOP:
         _result.append({"model_id": d.model_id, "top": mid, "sliders": sliders,
                         "choices": choices, "status": p.status, "ok": p.ok})
 """
+)
 
 
 def kernel_panels(probe: KernelProbe, top_model_ids) -> list[dict]:
