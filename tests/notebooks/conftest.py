@@ -49,3 +49,20 @@ def notebook_fixture(relpath: str):
             nbk.stop()
 
     return _nbk
+
+
+def prompt(nbk, panel: str) -> str:
+    """The "Try this" text that panel ``panel`` (a kernel variable) shows."""
+    return nbk.value(
+        f"next(w.value for w in {panel}.widget.children if 'nlctrl-prompt' in w._dom_classes)"
+    )
+
+
+def assert_answers_not_before(nbk, before: dict) -> None:
+    """Fail if a form of an answer appears in a cell above its check (``before``: call -> forms)."""
+    order = [c.source for c in nbk.nb.cells]
+    for check, forms in before.items():
+        at = next(i for i, src in enumerate(order) if check in src)
+        earlier = "\n".join(order[:at])
+        for form in forms:
+            assert form not in earlier, (check, form)

@@ -7,7 +7,7 @@ text and the behaviour cannot drift apart.
 """
 
 import pytest
-from conftest import notebook_fixture
+from conftest import notebook_fixture, prompt
 
 nbk = notebook_fixture("notebooks/01_beyond_nominal_design.ipynb")
 
@@ -19,13 +19,6 @@ PANELS = {
     "cascade": "cascade_panel",
     "family": "family_panel",
 }
-
-
-def prompt(nbk, panel: str) -> str:
-    """The "Try this" text the panel shows."""
-    return nbk.value(
-        f"next(w.value for w in {panel}.widget.children if 'nlctrl-prompt' in w._dom_classes)"
-    )
 
 
 def y(nbk, panel: str, artist: str, tail: str = "") -> list:

@@ -5,15 +5,9 @@ both are tested against what the panel does from its defaults.
 """
 
 import pytest
-from conftest import notebook_fixture
+from conftest import notebook_fixture, prompt
 
 nbk = notebook_fixture("notebooks/02_optimisation_and_mpc.ipynb")
-
-
-def prompt(nbk, panel: str) -> str:
-    return nbk.value(
-        f"next(w.value for w in {panel}.widget.children if 'nlctrl-prompt' in w._dom_classes)"
-    )
 
 
 def markdown_with(nbk, phrase: str) -> str:

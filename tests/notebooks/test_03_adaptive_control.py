@@ -1,7 +1,7 @@
 """Notebook 03 run once in a kernel; its panels, prompts and exercise order checked there."""
 
 import pytest
-from conftest import notebook_fixture
+from conftest import notebook_fixture, prompt
 
 nbk = notebook_fixture("notebooks/03_adaptive_control.ipynb")
 
@@ -10,12 +10,6 @@ PANELS = {
     "p_mrac": "mrac_panel",
     "p_two": "second_order_panel",
 }
-
-
-def prompt(nbk, panel: str) -> str:
-    return nbk.value(
-        f"next(w.value for w in {panel}.widget.children if 'nlctrl-prompt' in w._dom_classes)"
-    )
 
 
 def status(nbk, panel: str) -> str:

@@ -8,7 +8,7 @@ import math
 import re
 
 import pytest
-from conftest import notebook_fixture
+from conftest import assert_answers_not_before, notebook_fixture
 
 nbk = notebook_fixture("notebooks/06_wheeled_robot.ipynb")
 
@@ -50,18 +50,13 @@ def test_unanswered_exercises_say_not_answered_yet(nbk):
 
 
 def test_no_answer_before_its_check(nbk):
-    order = [c.source for c in nbk.nb.cells]
     before = {  # exercise check -> forms of its answer that must not appear above it
         "nb.check_z2dot(": ["-U1 * sp.sin(nb.Z3) / nb.Z1", "transform_field"],
         "nb.check_vdot_zero_set(": ["z_1 = z_3 = 0", "z1 = z3 = 0", "z = (0, 1, 0)"],
         "nb.check_turn_law(": ["derive_turn_law", "u_t = k z_3 + \\gamma"],
         "nb.check_critical_gain(": ["2 gamma sqrt(h)", "2\\gamma\\sqrt"],
     }
-    for check, forms in before.items():
-        at = next(i for i, src in enumerate(order) if check in src)
-        earlier = "\n".join(order[:at])
-        for form in forms:
-            assert form not in earlier, (check, form)
+    assert_answers_not_before(nbk, before)
 
 
 def test_try_this_turn_around(reset):

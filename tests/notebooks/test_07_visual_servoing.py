@@ -7,7 +7,7 @@ check that what the prompt predicts happens, and that the status line agrees.
 import math
 
 import pytest
-from conftest import notebook_fixture
+from conftest import assert_answers_not_before, notebook_fixture
 
 nbk = notebook_fixture("notebooks/07_visual_servoing.ipynb")
 
@@ -50,16 +50,11 @@ def test_unanswered_exercises_say_not_answered_yet(nbk):
 
 
 def test_no_answer_before_its_check(nbk):
-    order = [c.source for c in nbk.nb.cells]
     before = {  # exercise check -> forms of its answer that must not appear above it
         "nb.check_translation_partition(": ["L_point", "L_notes", "jacobian([*v, *w])"],
         "nb.check_lyapunov_ratio(": ["1 - 0.5 * 1.5", "-gamma(2-gamma) V", "(1 - gamma)**2"],
     }
-    for check, forms in before.items():
-        at = next(i for i, src in enumerate(order) if check in src)
-        earlier = "\n".join(order[:at])
-        for form in forms:
-            assert form not in earlier, (check, form)
+    assert_answers_not_before(nbk, before)
 
 
 def test_square_pinv_law_decreases_v_uniformly(nbk):
