@@ -6,7 +6,8 @@ labdriver.py``) to headless Chromium. At each device scale factor (1, then 2: a 
 screen, 4x the pixels), first the *floor* is measured: a widget whose callback only changes a
 label, the cheapest kernel round trip a panel can approach. Then each course notebook is
 opened, Run All, and every panel on the page (found in the page, in document order) gets
-``N`` arrow-key presses on its first slider (a panel with a Run button: a key, then the time
+``N`` arrow-key presses on its first slider that repaints (from an end of its range when a
+step where it opens changes nothing visible; a panel with a Run button: a key, then the time
 from the click on Run); each sample is the milliseconds from the keydown to the first
 animation frame in which the figure's pixels differ.
 
@@ -59,26 +60,42 @@ def p95(xs) -> float:
 
 
 def sample_panel(nb: NotebookPage, panel, repeats: int) -> list[float]:
-    """``repeats`` latencies on the panel's first slider that repaints (empty: none did)."""
+    """``repeats`` latencies on the panel's first slider that repaints (empty: none did).
+
+    A slider whose step changes nothing visible where it opens (notebook 05's actuator
+    limit at 800 does not bind, so the figure is the same) is measured from an end of its
+    range instead: ``Home``, then ``End`` moves the handle there (not timed) and the key
+    presses start from that end.
+    """
     n_sliders = panel.locator(".nlctrl-slider .noUi-handle").count()
     for index in range(n_sliders):
-        samples, misses = [], 0
-        for i in range(repeats):
-            key = "ArrowRight" if (i // 2) % 2 == 0 else "ArrowLeft"
-            lat = nb.measure_latency(panel, key, index, timeout=5.0)
-            if lat is None:  # at the end of its range, or no visible change: other way once
-                other = "ArrowLeft" if key == "ArrowRight" else "ArrowRight"
-                lat = nb.measure_latency(panel, other, index, timeout=5.0)
-            if lat is None:
-                misses += 1
-                if misses >= 2 and not samples:
-                    break  # this slider does not repaint the figure: try the next one
-                continue
-            samples.append(lat)
-            time.sleep(0.15)
-        if samples:
-            return samples
+        for start in (None, "Home", "End"):
+            if start is not None:
+                nb.press_slider(panel, start, index)
+                time.sleep(2.0)  # let that update (not timed) reach the page
+            samples = slider_samples(nb, panel, index, repeats)
+            if samples:
+                return samples
     return []
+
+
+def slider_samples(nb: NotebookPage, panel, index: int, repeats: int) -> list[float]:
+    """``repeats`` latencies of slider ``index`` from where it is (empty: no repaint)."""
+    samples, misses = [], 0
+    for i in range(repeats):
+        key = "ArrowRight" if (i // 2) % 2 == 0 else "ArrowLeft"
+        lat = nb.measure_latency(panel, key, index, timeout=5.0)
+        if lat is None:  # at the end of its range, or no visible change: other way once
+            other = "ArrowLeft" if key == "ArrowRight" else "ArrowRight"
+            lat = nb.measure_latency(panel, other, index, timeout=5.0)
+        if lat is None:
+            misses += 1
+            if misses >= 2 and not samples:
+                return []  # no repaint from here
+            continue
+        samples.append(lat)
+        time.sleep(0.15)
+    return samples
 
 
 def measure_notebook(browser, lab, name: str, scale: int, repeats: int) -> tuple[list, list]:
