@@ -6,6 +6,13 @@ renders only the static parts, whose pixels are cached (``copy_from_bbox``) in
 a ``draw_event`` handler; an update then restores that background and draws
 just the changed artists (``draw_artist``), well under a millisecond.
 
+When the data leave the axis limits the panel rescales and redraws everything. The
+constrained layout engine then costs about as much again as the draw itself, although
+new limits change only the tick labels. :class:`KeptLayout` therefore runs the layout
+engine at the first draw and keeps its result: a later full draw runs it again only
+when an axis' tick labels would reach beyond the room the layout made for them (or
+leave much of it empty), or when a title or axis label changed.
+
 The result reaches the browser through one of two displays:
 
 ``IpymplDisplay``
@@ -33,6 +40,9 @@ import warnings
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.layout_engine import ConstrainedLayoutEngine, TightLayoutEngine
+
+from nlctrl_helpers.core._validate import finite_scalar
 
 BACKENDS = ("auto", "ipympl", "image")
 BACKEND_ENV = "NLCTRL_PANEL_BACKEND"
@@ -168,6 +178,154 @@ def _encode_png(rgba: np.ndarray, compress_level: int = 1) -> bytes:
         return out.getvalue()
 
 
+def _texts(ax) -> tuple:
+    """Return what besides the tick labels a layout makes room for, as strings."""
+    legend = ax.get_legend()
+    entries = tuple(t.get_text() for t in legend.get_texts()) if legend is not None else ()
+    titles = tuple(ax.get_title(loc) for loc in ("left", "center", "right"))
+    return (*titles, ax.get_xlabel(), ax.get_ylabel(), entries)
+
+
+class KeptLayout:
+    """Run a figure's layout engine once and keep its result while the labels fit.
+
+    The first full draw runs the engine (constrained or tight); its result, the axes'
+    positions, is then kept (the figure's engine is set to ``"none"``), together with
+    the room each axes got (its tight bounding box as the layout engine measures it,
+    in figure coordinates). Before a later full draw, :meth:`prepare` measures the x
+    and y axis (tick labels, axis labels, offset text) of the axes whose limits
+    changed: the engine runs again for that draw when they reach beyond the room by
+    more than half a pixel, or leave more than ``slack`` points of a side they had
+    filled empty, when a title, axis label or legend entry changed, or when the figure
+    was resized. So no tick label is ever clipped or
+    drawn over a neighbour that the layout engine would have moved away.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure; a figure without a constrained or tight layout engine is left alone.
+    slack : float, optional
+        Points of room an axis may leave empty before the layout is recomputed.
+
+    Examples
+    --------
+    >>> from matplotlib.figure import Figure
+    >>> fig = Figure(layout="constrained"); canvas = FigureCanvasAgg(fig)
+    >>> ax = fig.add_subplot(); _ = ax.plot([0, 1], [0, 1])
+    >>> kept = KeptLayout(fig); canvas.draw(); kept.layouts
+    1
+    >>> _ = ax.set_ylim(0, 1.5); kept.prepare(), kept.layouts  # the labels fit: no layout
+    (False, 1)
+    >>> canvas.draw(); _ = ax.set_ylim(0, 2e6); kept.prepare()  # wider labels: layout again
+    True
+    """
+
+    def __init__(self, fig: Figure, slack: float = 12.0):
+        self.fig = fig
+        self.slack = finite_scalar(slack, "slack", low=0.0)
+        engine = fig.get_layout_engine()
+        managed = isinstance(engine, ConstrainedLayoutEngine | TightLayoutEngine)
+        self.engine = engine if managed else None
+        self.layouts = 0  #: draws that ran the layout engine
+        self.checks = 0  #: axes measured by prepare()
+        self._room = None  # the state the last layout made room for
+        self._seen = {}  # axes -> limits at the last prepare()
+        self._cid = fig.canvas.mpl_connect("draw_event", self._on_draw) if managed else None
+
+    def _on_draw(self, event) -> None:
+        canvas = self.fig.canvas
+        if event.canvas is canvas and not canvas.is_saving():
+            self._drawn()
+
+    def disconnect(self) -> None:
+        """Stop listening to draws."""
+        if self._cid is not None:
+            self.fig.canvas.mpl_disconnect(self._cid)
+
+    def _limits(self, ax):
+        return (*ax.get_xlim(), *ax.get_ylim())
+
+    def _fraction(self, box):
+        return None if box is None else box.transformed(self.fig.transFigure.inverted()).extents
+
+    def _axes_extent(self, ax, renderer):
+        # the union of what the x and y axis draw (tick labels, axis label, offset text)
+        ax.apply_aspect()  # as the draw will (an equal-aspect axes moves with its limits)
+        boxes = [
+            self._fraction(axis.get_tightbbox(renderer, for_layout_only=True))
+            for axis in (ax.xaxis, ax.yaxis)
+        ]
+        boxes = [b for b in boxes if b is not None]
+        if not boxes:
+            return None
+        return np.concatenate([np.min(boxes, axis=0)[:2], np.max(boxes, axis=0)[2:]])
+
+    def _size(self):
+        return tuple(self.fig.get_size_inches())
+
+    def _fits(self, ax, renderer) -> bool:
+        room = self._room["axes"].get(ax)
+        if room is None or room["texts"] != _texts(ax) or room["box"] is None:
+            return False
+        self.checks += 1
+        new = self._axes_extent(ax, renderer)
+        if new is None or room["axes"] is None:
+            return new is None and room["axes"] is None
+        width, height = self.fig.bbox.size
+        # pixels by which an extent reaches out on each side (left, bottom, right, top)
+        outward = np.array([-width, -height, width, height])
+        beyond = (new - room["box"]) * outward
+        if np.any(beyond > 0.5):
+            return False  # would be clipped or overlap: the layout must make room
+        # a side the axis labels defined at the layout, now far inside: wasted room
+        defined = np.abs((room["axes"] - room["box"]) * outward) <= 1.0
+        freed = (room["axes"] - new) * outward
+        return not np.any(defined & (freed > self.slack * self.fig.dpi / 72.0))
+
+    def prepare(self) -> bool:
+        """Before a full draw: choose whether it runs the layout engine; return that.
+
+        Examples
+        --------
+        >>> from matplotlib.figure import Figure
+        >>> KeptLayout(Figure(layout=None)).prepare()
+        False
+        """
+        if self.engine is None:
+            return False
+        renderer = self.fig.canvas.get_renderer()
+        relayout = self._room is None or self._room["size"] != self._size()
+        if not relayout:
+            for ax in self.fig.axes:
+                limits = self._limits(ax)
+                if self._seen.get(ax) == limits:
+                    continue  # nothing changed since it was last found to fit
+                if not self._fits(ax, renderer):
+                    relayout = True
+                    break
+                self._seen[ax] = limits
+        self.fig.set_layout_engine(self.engine if relayout else "none")
+        return relayout
+
+    def _drawn(self) -> None:
+        # after a draw: if it ran the layout engine, record the room it made
+        if self.fig.get_layout_engine() is not self.engine:
+            return
+        self.layouts += 1
+        renderer = self.fig.canvas.get_renderer()
+        axes = {
+            ax: {
+                "texts": _texts(ax),
+                "box": self._fraction(ax.get_tightbbox(renderer, for_layout_only=True)),
+                "axes": self._axes_extent(ax, renderer),
+            }
+            for ax in self.fig.axes
+        }
+        self._room = {"size": self._size(), "axes": axes}
+        self._seen = {ax: self._limits(ax) for ax in self.fig.axes}
+        self.fig.set_layout_engine("none")  # keep these positions
+
+
 class Blitter:
     """Redraw ``artists`` of ``fig`` over a cached background.
 
@@ -197,6 +355,7 @@ class Blitter:
         self._background_size = None
         self.full_draws = 0
         self.blits = 0
+        self.layout = KeptLayout(fig)
         self._cid = fig.canvas.mpl_connect("draw_event", self._on_draw)
 
     def _on_draw(self, event) -> None:
@@ -215,8 +374,12 @@ class Blitter:
             self.fig.draw_artist(artist)
 
     def full(self) -> None:
-        """Redraw everything (new background), e.g. after axis limits changed."""
+        """Redraw everything (new background), e.g. after axis limits changed.
+
+        The layout engine runs only when the labels no longer fit (see :class:`KeptLayout`).
+        """
         self.full_draws += 1
+        self.layout.prepare()
         self.fig.canvas.draw()
 
     def blit(self) -> None:
@@ -231,6 +394,7 @@ class Blitter:
     def disconnect(self) -> None:
         """Stop listening to draws."""
         self.fig.canvas.mpl_disconnect(self._cid)
+        self.layout.disconnect()
 
 
 class ImageDisplay:

@@ -682,3 +682,91 @@ def test_the_pages_own_float_for_a_grid_point_is_that_grid_point_not_a_change():
     assert panel.status == status and "parameters changed" not in panel.status
     browser_sends(panel.controls["r"], 0.01 + 36 * 0.01)  # a real move, to 0.37
     assert panel.values["r"] == 0.37 and "parameters changed" in panel.status
+
+
+# ------------------------------------------------- the layout kept across rescales
+def decades_panel():
+    """Two axes side by side whose y data span 10**k: wider tick labels as k grows."""
+
+    def setup(fig):
+        left, right = fig.subplots(1, 2)
+        right.set_ylabel("y [m]")
+        lines = [ax.plot(T, np.sin(T), label=name)[0] for ax, name in ((left, "a"), (right, "b"))]
+        left.legend(loc="upper left", bbox_to_anchor=(1.0, 1.0))  # outside, on the right
+        return lines
+
+    def update(values, lines):
+        for sign, line in zip((1, -1), lines, strict=True):
+            line.set_ydata(sign * 10 ** values["k"] * np.sin(3 * T))
+
+    return Panel({"k": (0.0, 0.0, 6.0, 1.0)}, setup, update, backend="image")
+
+
+def label_problems(fig):
+    """Tick labels (drawn ones) outside the figure or over another axes' area."""
+    renderer = fig.canvas.get_renderer()
+    problems = []
+    for i, ax in enumerate(fig.axes):
+        others = [o.get_window_extent(renderer) for o in fig.axes if o is not ax]
+        drawn = []
+        for axis, i in ((ax.xaxis, 0), (ax.yaxis, 1)):
+            low, high = sorted(axis.get_view_interval())
+            drawn += [lb for lb in axis.get_ticklabels() if low <= lb.get_position()[i] <= high]
+        for label in drawn:
+            if not label.get_visible() or not label.get_text():
+                continue
+            box = label.get_window_extent(renderer)
+            if not (0 <= box.x0 <= box.x1 <= fig.bbox.x1 and 0 <= box.y0 <= box.y1 <= fig.bbox.y1):
+                problems.append(f"axes {i}: {label.get_text()!r} clipped at {box.extents}")
+            if any(box.overlaps(o) for o in others):
+                problems.append(f"axes {i}: {label.get_text()!r} over another axes")
+    return problems
+
+
+def positions(fig):
+    return np.array([ax.get_position().bounds for ax in fig.axes])
+
+
+def test_a_rescale_whose_labels_fit_keeps_the_layout_and_redraws_without_it():
+    panel = decades_panel()
+    layout = panel._blitter.layout
+    first, before = layout.layouts, positions(panel.fig)
+    assert first == 1  # the first draw ran the constrained layout
+    panel.fig.axes[0].set_ylim(-0.5, 0.5, auto=True)  # data outside: the update rescales
+    panel.set(k=0.0)
+    assert panel.last_timing["full"] is True
+    assert layout.layouts == first  # labels as wide as before: the layout was kept
+    np.testing.assert_array_equal(positions(panel.fig), before)
+    assert label_problems(panel.fig) == []
+
+
+def test_a_rescale_to_large_numbers_lays_out_again_and_clips_no_tick_label():
+    panel = decades_panel()
+    layout = panel._blitter.layout
+    for k in (3.0, 5.0):
+        before = layout.layouts
+        panel.set(k=k)
+        assert panel.last_timing["full"] is True
+        assert layout.layouts == before + 1  # wider labels: the layout ran again
+        assert label_problems(panel.fig) == []
+    assert max(abs(v) for v in panel.fig.axes[1].get_ylim()) > 1e5
+
+
+def test_labels_that_shrink_back_get_the_first_layout_again():
+    panel = decades_panel()
+    start = positions(panel.fig)
+    panel.set(k=5.0)
+    assert not np.allclose(positions(panel.fig), start)  # room for "-100000"
+    panel.set(k=0.0)
+    np.testing.assert_allclose(positions(panel.fig), start, atol=1e-9)
+
+
+def test_without_the_layout_check_a_rescale_would_clip_labels(monkeypatch):
+    # the check above can fail: keeping the first layout blindly clips the labels
+    from nlctrl_helpers.widgets._canvas import KeptLayout
+
+    monkeypatch.setattr(KeptLayout, "_fits", lambda self, ax, renderer: True)
+    panel = decades_panel()
+    panel.set(k=5.0)  # labels such as "-100000"
+    assert panel._blitter.layout.layouts == 1
+    assert label_problems(panel.fig) != []
