@@ -34,12 +34,26 @@ def test_disturbance_panel_bias_offsets_the_true_speed():
     panel.close()
 
 
-def test_cascade_panel_reports_instability_and_keeps_the_last_plot():
+def test_cascade_panel_shows_an_unstable_cascade_and_says_why():
+    from nlctrl_helpers.course.nb01_beyond_nominal.cascade import (
+        CascadeGains,
+        critical_outer_gain,
+        vehicle_loop,
+    )
+
     panel = np_panels.cascade_panel(backend="image")
-    good = np.array(panel.artists["step cascade"].get_ydata(), copy=True)
-    panel.set(kp=19.0)
-    assert not panel.ok and "unstable" in panel.status
-    assert np.allclose(panel.artists["step cascade"].get_ydata(), good)
+    kv = panel.values["kv"]
+    kc = critical_outer_gain(kv, 2.0 * kv)
+    below, above = np.floor(10 * kc) / 10, np.ceil(10 * kc) / 10
+    for kp, unstable in ((below, False), (above, True), (20.0, True)):
+        loop = vehicle_loop("cascade", CascadeGains(kv, 2.0 * kv, kp))
+        assert bool(np.max(np.linalg.eigvals(loop.A).real) > 0) is unstable  # the fact itself
+        panel.set(kp=kp)
+        assert panel.ok, panel.status  # a reachable position, not a failed update
+        assert ("unstable" in panel.status) is unstable, panel.status
+    assert f"kp < {kc:.1f}" in panel.status and f"kv = {kv:g}" in panel.status
+    step = panel.artists["step cascade"].get_ydata()
+    assert np.max(np.abs(step)) > 2 * max(np.abs(panel.fig.axes[0].get_ylim()))  # leaves it
     panel.close()
 
 

@@ -31,7 +31,12 @@ import numpy as np
 
 from nlctrl_helpers.core._lti import lsim
 from nlctrl_helpers.course.nb01_beyond_nominal.architectures import DEFAULT_CASCADE, DEFAULT_PID
-from nlctrl_helpers.course.nb01_beyond_nominal.cascade import CascadeGains, bandwidths, vehicle_loop
+from nlctrl_helpers.course.nb01_beyond_nominal.cascade import (
+    CascadeGains,
+    bandwidths,
+    critical_outer_gain,
+    vehicle_loop,
+)
 from nlctrl_helpers.course.nb01_beyond_nominal.disturbances import VEHICLE, sinusoid
 from nlctrl_helpers.widgets.builder import lines, panel_from
 from nlctrl_helpers.widgets.panels import Panel
@@ -359,7 +364,14 @@ def cascade_panel(*, backend: str = "auto") -> Panel:
             art[f"step {name}"].set_ydata(np.clip(step[0], -10, 10))
             art[f"dist {name}"].set_ydata(np.clip(dist[0], -10, 10))
         if np.max(np.linalg.eigvals(casc.A).real) >= 0:
-            raise ValueError("the cascade is unstable: the outer loop is too fast")
+            # a position the slider reaches: the growing response is the lesson, shown
+            # (clipped, it leaves the fixed axes) with the reason instead of an error
+            kc = critical_outer_gain(v["kv"], 2.0 * v["kv"])
+            return (
+                f"unstable cascade at kp = {v['kp']:g} 1/s, kv = {v['kv']:g}: the outer loop "
+                f"is too fast for this inner loop (stable only for kp < {kc:.1f}); its "
+                "response grows out of the plot"
+            )
         b = bandwidths(gains)
         return f"bandwidth ratio inner/outer = {b['ratio']:.1f} (inner {b['inner']:.1f} rad/s)"
 
