@@ -186,6 +186,14 @@ def _texts(ax) -> tuple:
     return (*titles, ax.get_xlabel(), ax.get_ylabel(), entries)
 
 
+#: points between a grown axis and the figure's edge / another axes' labels, at least
+EDGE_GAP, NEIGHBOUR_GAP = 1.0, 2.0
+
+
+def _overlap(a, b) -> bool:
+    return bool(a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3])
+
+
 class KeptLayout:
     """Run a figure's layout engine once and keep its result while the labels fit.
 
@@ -194,11 +202,14 @@ class KeptLayout:
     the room each axes got (its tight bounding box as the layout engine measures it,
     in figure coordinates). Before a later full draw, :meth:`prepare` measures the x
     and y axis (tick labels, axis labels, offset text) of the axes whose limits
-    changed: the engine runs again for that draw when they reach beyond the room by
-    more than half a pixel, or leave more than ``slack`` points of a side they had
-    filled empty, when a title, axis label or legend entry changed, or when the figure
-    was resized. So no tick label is ever clipped or
-    drawn over a neighbour that the layout engine would have moved away.
+    changed. The engine runs again for that draw when they reach beyond that room into
+    space that is not free (within ``EDGE_GAP`` points of the figure's edge, where they
+    would be clipped, or within ``NEIGHBOUR_GAP`` points of another axes' room or
+    labels), when they leave more than ``slack`` points of a side they had filled
+    empty, when a title, axis label or legend entry changed, or when the figure was
+    resized (or has figure-level texts or legends, which are not measured). So no tick
+    label is ever clipped or drawn over a neighbour that the layout engine would have
+    moved away.
 
     Parameters
     ----------
@@ -263,24 +274,31 @@ class KeptLayout:
     def _size(self):
         return tuple(self.fig.get_size_inches())
 
-    def _fits(self, ax, renderer) -> bool:
-        room = self._room["axes"].get(ax)
-        if room is None or room["texts"] != _texts(ax) or room["box"] is None:
-            return False
-        self.checks += 1
-        new = self._axes_extent(ax, renderer)
+    def _fits(self, ax, extents) -> bool:
+        room, new = self._room["axes"][ax], extents[ax]
         if new is None or room["axes"] is None:
             return new is None and room["axes"] is None
         width, height = self.fig.bbox.size
+        pt = self.fig.dpi / 72.0  # pixels per point
         # pixels by which an extent reaches out on each side (left, bottom, right, top)
         outward = np.array([-width, -height, width, height])
-        beyond = (new - room["box"]) * outward
-        if np.any(beyond > 0.5):
-            return False  # would be clipped or overlap: the layout must make room
+        beyond = (new - room["box"]) * outward > 0.5
+        if np.any(beyond):
+            # outside its own room: fine only in free space, clear of the figure's edge
+            # and of every other axes' room and labels (never clipped, never over them)
+            edge_gap = np.array([0.0, 0.0, 1.0, 1.0]) - new
+            if np.any(beyond & (edge_gap * outward < EDGE_GAP * pt)):
+                return False
+            grown = new + np.array([-1, -1, 1, 1]) * NEIGHBOUR_GAP * pt / np.abs(outward)
+            for other, other_room in self._room["axes"].items():
+                boxes = [] if other is ax else [other_room["box"], extents.get(other)]
+                for box in boxes:
+                    if box is not None and _overlap(grown, box):
+                        return False
         # a side the axis labels defined at the layout, now far inside: wasted room
         defined = np.abs((room["axes"] - room["box"]) * outward) <= 1.0
         freed = (room["axes"] - new) * outward
-        return not np.any(defined & (freed > self.slack * self.fig.dpi / 72.0))
+        return not np.any(defined & (freed > self.slack * pt))
 
     def prepare(self) -> bool:
         """Before a full draw: choose whether it runs the layout engine; return that.
@@ -293,17 +311,22 @@ class KeptLayout:
         """
         if self.engine is None:
             return False
-        renderer = self.fig.canvas.get_renderer()
         relayout = self._room is None or self._room["size"] != self._size()
+        relayout = relayout or bool(self.fig.texts or self.fig.legends)  # not measured
         if not relayout:
-            for ax in self.fig.axes:
-                limits = self._limits(ax)
-                if self._seen.get(ax) == limits:
-                    continue  # nothing changed since it was last found to fit
-                if not self._fits(ax, renderer):
+            renderer = self.fig.canvas.get_renderer()
+            changed = [ax for ax in self.fig.axes if self._seen.get(ax) != self._limits(ax)]
+            extents = {}
+            for ax in changed:  # measure all first: two of them may grow towards each other
+                room = self._room["axes"].get(ax)
+                if room is None or room["box"] is None or room["texts"] != _texts(ax):
                     relayout = True
                     break
-                self._seen[ax] = limits
+                self.checks += 1
+                extents[ax] = self._axes_extent(ax, renderer)
+            relayout = relayout or not all(self._fits(ax, extents) for ax in changed)
+            if not relayout:
+                self._seen.update((ax, self._limits(ax)) for ax in changed)
         self.fig.set_layout_engine(self.engine if relayout else "none")
         return relayout
 

@@ -765,7 +765,7 @@ def test_without_the_layout_check_a_rescale_would_clip_labels(monkeypatch):
     # the check above can fail: keeping the first layout blindly clips the labels
     from nlctrl_helpers.widgets._canvas import KeptLayout
 
-    monkeypatch.setattr(KeptLayout, "_fits", lambda self, ax, renderer: True)
+    monkeypatch.setattr(KeptLayout, "_fits", lambda self, ax, extents: True)
     panel = decades_panel()
     panel.set(k=5.0)  # labels such as "-100000"
     assert panel._blitter.layout.layouts == 1
