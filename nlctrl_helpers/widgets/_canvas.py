@@ -186,6 +186,47 @@ def _texts(ax) -> tuple:
     return (*titles, ax.get_xlabel(), ax.get_ylabel(), entries)
 
 
+def tick_label_problems(fig: Figure) -> list[str]:
+    """List the drawn tick labels that are clipped by the figure's edge or lie over another axes.
+
+    What a layout must prevent; used to check :class:`KeptLayout`. Call after a draw.
+
+    Examples
+    --------
+    >>> from matplotlib.figure import Figure
+    >>> fig = Figure(figsize=(2, 2), layout="constrained"); canvas = FigureCanvasAgg(fig)
+    >>> ax = fig.add_subplot(); _ = ax.set_ylim(0, 1000); canvas.draw()
+    >>> tick_label_problems(fig)
+    []
+    >>> ax.set_position([0.05, 0.1, 0.9, 0.85]); fig.set_layout_engine("none"); canvas.draw()
+    >>> any("clipped at" in problem for problem in tick_label_problems(fig))
+    True
+    """
+    renderer = fig.canvas.get_renderer()
+    problems = []
+    for i, ax in enumerate(fig.axes):
+        others = [o.get_window_extent(renderer) for o in fig.axes if o is not ax]
+        drawn = []
+        for axis, coordinate in ((ax.xaxis, 0), (ax.yaxis, 1)):
+            low, high = sorted(axis.get_view_interval())
+            drawn += [
+                label
+                for label in axis.get_ticklabels()
+                if low <= label.get_position()[coordinate] <= high
+                and label.get_visible()
+                and label.get_text()
+            ]
+        for label in drawn:
+            box = label.get_window_extent(renderer)
+            inside = 0 <= box.x0 <= box.x1 <= fig.bbox.x1 and 0 <= box.y0 <= box.y1 <= fig.bbox.y1
+            if not inside:
+                where = [round(float(v)) for v in box.extents]
+                problems.append(f"axes {i}: {label.get_text()!r} clipped at {where}")
+            if any(box.overlaps(o) for o in others):
+                problems.append(f"axes {i}: {label.get_text()!r} over another axes")
+    return problems
+
+
 #: points between a grown axis and the figure's edge / another axes' labels, at least
 EDGE_GAP, NEIGHBOUR_GAP = 1.0, 2.0
 
@@ -238,9 +279,10 @@ class KeptLayout:
         managed = isinstance(engine, ConstrainedLayoutEngine | TightLayoutEngine)
         self.engine = engine if managed else None
         self.layouts = 0  #: draws that ran the layout engine
-        self.checks = 0  #: axes measured by prepare()
+        self.checks = 0  #: x or y axes measured
         self._room = None  # the state the last layout made room for
         self._seen = {}  # axes -> limits at the last prepare()
+        self._measured = {}  # x or y axis -> ((limits, position), extent)
         self._cid = fig.canvas.mpl_connect("draw_event", self._on_draw) if managed else None
 
     def _on_draw(self, event) -> None:
@@ -259,13 +301,20 @@ class KeptLayout:
     def _fraction(self, box):
         return None if box is None else box.transformed(self.fig.transFigure.inverted()).extents
 
+    def _axis_extent(self, axis, renderer):
+        # measured again only when its limits or its axes' position changed
+        key = (tuple(axis.get_view_interval()), tuple(axis.axes.get_position().bounds))
+        cached = self._measured.get(axis)
+        if cached is None or cached[0] != key:
+            self.checks += 1
+            box = axis.get_tightbbox(renderer, for_layout_only=True)
+            cached = self._measured[axis] = (key, self._fraction(box))
+        return cached[1]
+
     def _axes_extent(self, ax, renderer):
         # the union of what the x and y axis draw (tick labels, axis label, offset text)
         ax.apply_aspect()  # as the draw will (an equal-aspect axes moves with its limits)
-        boxes = [
-            self._fraction(axis.get_tightbbox(renderer, for_layout_only=True))
-            for axis in (ax.xaxis, ax.yaxis)
-        ]
+        boxes = [self._axis_extent(axis, renderer) for axis in (ax.xaxis, ax.yaxis)]
         boxes = [b for b in boxes if b is not None]
         if not boxes:
             return None
@@ -322,7 +371,6 @@ class KeptLayout:
                 if room is None or room["box"] is None or room["texts"] != _texts(ax):
                     relayout = True
                     break
-                self.checks += 1
                 extents[ax] = self._axes_extent(ax, renderer)
             relayout = relayout or not all(self._fits(ax, extents) for ax in changed)
             if not relayout:

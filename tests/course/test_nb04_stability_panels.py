@@ -58,3 +58,18 @@ def test_concepts_panel_vinograd_excursion():
     panel.set(example="harmonic oscillator (stable, not attractive)")
     assert float(panel.status.split()[3]) == pytest.approx(0.02, rel=1e-3)
     panel.close()
+
+
+def test_concepts_panel_limits_follow_delta_without_clipped_tick_labels():
+    # every delta rescales the equal-aspect phase plane (a full redraw); the layout of the
+    # first draw is kept while the labels fit, and no tick label is ever clipped
+    from nlctrl_helpers.widgets._canvas import tick_label_problems
+
+    panel = stability_panels.concepts_panel(backend="image")
+    layout = panel._blitter.layout
+    for delta in (0.01, 0.05, 0.2, 0.5, 0.75, 1.0):
+        panel.set(delta=delta)
+        assert panel.ok and panel.last_timing["full"], panel.status
+        assert tick_label_problems(panel.fig) == [], delta
+    assert layout.layouts < panel.full_draws  # some rescales kept the layout
+    panel.close()

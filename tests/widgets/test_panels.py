@@ -12,6 +12,7 @@ from matplotlib._pylab_helpers import Gcf
 from PIL import Image
 from scipy.integrate import solve_ivp
 
+from nlctrl_helpers.widgets._canvas import tick_label_problems
 from nlctrl_helpers.widgets._coalesce import Coalescer
 from nlctrl_helpers.widgets.panels import PANEL_CLASS, STATUS_CLASS, Panel
 from nlctrl_helpers.widgets.plots import plot_phase_portrait, plot_time_response
@@ -702,27 +703,6 @@ def decades_panel():
     return Panel({"k": (0.0, 0.0, 6.0, 1.0)}, setup, update, backend="image")
 
 
-def label_problems(fig):
-    """Tick labels (drawn ones) outside the figure or over another axes' area."""
-    renderer = fig.canvas.get_renderer()
-    problems = []
-    for i, ax in enumerate(fig.axes):
-        others = [o.get_window_extent(renderer) for o in fig.axes if o is not ax]
-        drawn = []
-        for axis, i in ((ax.xaxis, 0), (ax.yaxis, 1)):
-            low, high = sorted(axis.get_view_interval())
-            drawn += [lb for lb in axis.get_ticklabels() if low <= lb.get_position()[i] <= high]
-        for label in drawn:
-            if not label.get_visible() or not label.get_text():
-                continue
-            box = label.get_window_extent(renderer)
-            if not (0 <= box.x0 <= box.x1 <= fig.bbox.x1 and 0 <= box.y0 <= box.y1 <= fig.bbox.y1):
-                problems.append(f"axes {i}: {label.get_text()!r} clipped at {box.extents}")
-            if any(box.overlaps(o) for o in others):
-                problems.append(f"axes {i}: {label.get_text()!r} over another axes")
-    return problems
-
-
 def positions(fig):
     return np.array([ax.get_position().bounds for ax in fig.axes])
 
@@ -737,7 +717,7 @@ def test_a_rescale_whose_labels_fit_keeps_the_layout_and_redraws_without_it():
     assert panel.last_timing["full"] is True
     assert layout.layouts == first  # labels as wide as before: the layout was kept
     np.testing.assert_array_equal(positions(panel.fig), before)
-    assert label_problems(panel.fig) == []
+    assert tick_label_problems(panel.fig) == []
 
 
 def test_a_rescale_to_large_numbers_lays_out_again_and_clips_no_tick_label():
@@ -748,7 +728,7 @@ def test_a_rescale_to_large_numbers_lays_out_again_and_clips_no_tick_label():
         panel.set(k=k)
         assert panel.last_timing["full"] is True
         assert layout.layouts == before + 1  # wider labels: the layout ran again
-        assert label_problems(panel.fig) == []
+        assert tick_label_problems(panel.fig) == []
     assert max(abs(v) for v in panel.fig.axes[1].get_ylim()) > 1e5
 
 
@@ -769,4 +749,4 @@ def test_without_the_layout_check_a_rescale_would_clip_labels(monkeypatch):
     panel = decades_panel()
     panel.set(k=5.0)  # labels such as "-100000"
     assert panel._blitter.layout.layouts == 1
-    assert label_problems(panel.fig) != []
+    assert tick_label_problems(panel.fig) != []

@@ -372,9 +372,11 @@ def concepts_panel(backend: str = "auto") -> Panel:
         return {"lines": lines, "norms": norms, "ball": ball, "ax1": ax1, "ax2": ax2,
                 "dyn": [*lines, *norms, ball]}  # fmt: skip
 
+    systems = {}  # example -> its system, built once (building one lambdifies its model)
+
     def update(v, art):
         make, t_final = _CONCEPTS[v["example"]]
-        system = make()
+        system = systems.get(v["example"]) or systems.setdefault(v["example"], make())
         delta = v["delta"]
         X0 = _circle(delta, n, phase=2.5)
         tr = simulate_batch(system, X0, t_final, method="RK45", rtol=1e-6, atol=1e-10,
