@@ -131,8 +131,18 @@ def main(repeat: int) -> int:
         artists = setup(fig)
         blitter = Blitter(fig, artists)
         blitter.full()
-        label = layout or "no layout engine"
-        rows.append((f"draw (full), {label}", *stats(timed(lambda i, b=blitter: b.full(), 10))))
+        if layout is None:
+            full = timed(lambda i, b=blitter: b.full(), 10)
+            rows.append(("draw (full), no layout engine", *stats(full)))
+            continue
+
+        def relayout(i, fig=fig, engine=blitter.layout.engine):
+            fig.set_layout_engine(engine)  # what every full draw did before KeptLayout
+            fig.canvas.draw()
+
+        rows.append(("draw (full), constrained layout run again", *stats(timed(relayout, 10))))
+        rows.append(("draw (full), constrained layout kept (labels fit)",
+                     *stats(timed(lambda i, b=blitter: b.full(), 10))))  # fmt: skip
     rows.append(("draw (blit): restore + 3 lines", *stats(timed(lambda i: blitter.blit(), repeat))))
     rows.append(("image-fallback encode (PNG, level 1)",
                  *stats(timed(lambda i: png_bytes(fig.canvas), repeat))))  # fmt: skip

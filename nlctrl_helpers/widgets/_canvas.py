@@ -320,6 +320,19 @@ class KeptLayout:
             return None
         return np.concatenate([np.min(boxes, axis=0)[:2], np.max(boxes, axis=0)[2:]])
 
+    def _room_box(self, ax, extent, renderer):
+        # ax.get_tightbbox(renderer, for_layout_only=True), the layout engine's measure, from
+        # the x and y axis extents already measured (half the cost): the axes itself and
+        # the artists not clipped to it (legends, texts); with a title, measured in full
+        if extent is None or any(ax.get_title(loc) for loc in ("left", "center", "right")):
+            return self._fraction(ax.get_tightbbox(renderer, for_layout_only=True))
+        parts = [extent, self._fraction(ax.get_window_extent(renderer))]
+        for artist in ax.get_default_bbox_extra_artists():
+            box = artist.get_tightbbox(renderer)
+            if box is not None and (box.width != 0 or box.height != 0):
+                parts.append(self._fraction(box))
+        return np.concatenate([np.min(parts, axis=0)[:2], np.max(parts, axis=0)[2:]])
+
     def _size(self):
         return tuple(self.fig.get_size_inches())
 
@@ -384,14 +397,11 @@ class KeptLayout:
             return
         self.layouts += 1
         renderer = self.fig.canvas.get_renderer()
-        axes = {
-            ax: {
-                "texts": _texts(ax),
-                "box": self._fraction(ax.get_tightbbox(renderer, for_layout_only=True)),
-                "axes": self._axes_extent(ax, renderer),
-            }
-            for ax in self.fig.axes
-        }
+        axes = {}
+        for ax in self.fig.axes:
+            extent = self._axes_extent(ax, renderer)
+            axes[ax] = {"texts": _texts(ax), "box": self._room_box(ax, extent, renderer)}
+            axes[ax]["axes"] = extent
         self._room = {"size": self._size(), "axes": axes}
         self._seen = {ax: self._limits(ax) for ax in self.fig.axes}
         self.fig.set_layout_engine("none")  # keep these positions

@@ -750,3 +750,14 @@ def test_without_the_layout_check_a_rescale_would_clip_labels(monkeypatch):
     panel.set(k=5.0)  # labels such as "-100000"
     assert panel._blitter.layout.layouts == 1
     assert tick_label_problems(panel.fig) != []
+
+
+def test_the_room_recorded_at_a_layout_is_what_the_layout_engine_measures():
+    panel = decades_panel()
+    panel.set(k=3.0)  # a second layout, with other labels
+    renderer = panel.fig.canvas.get_renderer()
+    to_figure = panel.fig.transFigure.inverted()
+    room = panel._blitter.layout._room["axes"]
+    for ax in panel.fig.axes:
+        engine_box = ax.get_tightbbox(renderer, for_layout_only=True).transformed(to_figure)
+        np.testing.assert_allclose(room[ax]["box"], engine_box.extents, atol=1e-9)
