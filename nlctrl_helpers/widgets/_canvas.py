@@ -283,17 +283,29 @@ class KeptLayout:
         self._room = None  # the state the last layout made room for
         self._seen = {}  # axes -> limits at the last prepare()
         self._measured = {}  # x or y axis -> ((limits, position), extent)
-        self._cid = fig.canvas.mpl_connect("draw_event", self._on_draw) if managed else None
+        self._cids = []
+        if managed:
+            canvas = fig.canvas
+            self._cids = [
+                canvas.mpl_connect("draw_event", self._on_draw),
+                canvas.mpl_connect("resize_event", self._on_resize),
+            ]
 
     def _on_draw(self, event) -> None:
         canvas = self.fig.canvas
         if event.canvas is canvas and not canvas.is_saving():
             self._drawn()
 
+    def _on_resize(self, event) -> None:
+        # e.g. the figure resized in the browser (ipympl), which then draws by itself:
+        # that draw must lay the figure out again for its new size
+        if self._room is not None and self._room["size"] != self._size():
+            self.fig.set_layout_engine(self.engine)
+
     def disconnect(self) -> None:
-        """Stop listening to draws."""
-        if self._cid is not None:
-            self.fig.canvas.mpl_disconnect(self._cid)
+        """Stop listening to draws and resizes."""
+        for cid in self._cids:
+            self.fig.canvas.mpl_disconnect(cid)
 
     def _limits(self, ax):
         return (*ax.get_xlim(), *ax.get_ylim())

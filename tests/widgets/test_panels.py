@@ -761,3 +761,17 @@ def test_the_room_recorded_at_a_layout_is_what_the_layout_engine_measures():
     for ax in panel.fig.axes:
         engine_box = ax.get_tightbbox(renderer, for_layout_only=True).transformed(to_figure)
         np.testing.assert_allclose(room[ax]["box"], engine_box.extents, atol=1e-9)
+
+
+def test_a_figure_resized_by_the_front_end_is_laid_out_again_at_its_next_draw():
+    from matplotlib.backend_bases import ResizeEvent
+
+    panel = decades_panel()
+    panel.set(k=4.0)
+    layout, canvas = panel._blitter.layout, panel.fig.canvas
+    before = layout.layouts
+    panel.fig.set_size_inches(4.0, 2.5)  # as ipympl's handle_resize does, then the event
+    canvas.callbacks.process("resize_event", ResizeEvent("resize_event", canvas))
+    canvas.draw()  # drawn by the canvas itself, not by the panel
+    assert layout.layouts == before + 1
+    assert tick_label_problems(panel.fig) == []
