@@ -283,6 +283,7 @@ class KeptLayout:
         self._room = None  # the state the last layout made room for
         self._seen = {}  # axes -> limits at the last prepare()
         self._measured = {}  # x or y axis -> ((limits, position), extent)
+        self._now = {}  # axes -> the extent of its x and y axis as last drawn
         self._cids = []
         if managed:
             canvas = fig.canvas
@@ -365,7 +366,9 @@ class KeptLayout:
                 return False
             grown = new + np.array([-1, -1, 1, 1]) * NEIGHBOUR_GAP * pt / np.abs(outward)
             for other, other_room in self._room["axes"].items():
-                boxes = [] if other is ax else [other_room["box"], extents.get(other)]
+                # the other's room, and its labels now (which may have grown out of it)
+                now = extents.get(other, self._now.get(other))
+                boxes = [] if other is ax else [other_room["box"], now]
                 for box in boxes:
                     if box is not None and _overlap(grown, box):
                         return False
@@ -387,19 +390,21 @@ class KeptLayout:
             return False
         relayout = self._room is None or self._room["size"] != self._size()
         relayout = relayout or bool(self.fig.texts or self.fig.legends)  # not measured
+        if not relayout:  # a title, axis label or legend entry changed, or a new axes
+            rooms = self._room["axes"]
+            relayout = any(
+                ax not in rooms or rooms[ax]["box"] is None or rooms[ax]["texts"] != _texts(ax)
+                for ax in self.fig.axes
+            )
         if not relayout:
             renderer = self.fig.canvas.get_renderer()
             changed = [ax for ax in self.fig.axes if self._seen.get(ax) != self._limits(ax)]
-            extents = {}
-            for ax in changed:  # measure all first: two of them may grow towards each other
-                room = self._room["axes"].get(ax)
-                if room is None or room["box"] is None or room["texts"] != _texts(ax):
-                    relayout = True
-                    break
-                extents[ax] = self._axes_extent(ax, renderer)
-            relayout = relayout or not all(self._fits(ax, extents) for ax in changed)
+            # measure all first: two of them may grow towards each other
+            extents = {ax: self._axes_extent(ax, renderer) for ax in changed}
+            relayout = not all(self._fits(ax, extents) for ax in changed)
             if not relayout:
                 self._seen.update((ax, self._limits(ax)) for ax in changed)
+                self._now.update(extents)
         self.fig.set_layout_engine(self.engine if relayout else "none")
         return relayout
 
@@ -416,6 +421,7 @@ class KeptLayout:
             axes[ax]["axes"] = extent
         self._room = {"size": self._size(), "axes": axes}
         self._seen = {ax: self._limits(ax) for ax in self.fig.axes}
+        self._now = {ax: room["axes"] for ax, room in axes.items()}
         self.fig.set_layout_engine("none")  # keep these positions
 
 
