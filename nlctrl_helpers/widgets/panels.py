@@ -14,7 +14,10 @@ How it stays fast and robust:
   parts (axes, ticks, labels) are cached once and only the changed artists are
   drawn over them. A full redraw happens only when the data leave the axis
   limits or fill much less of them (see :func:`~nlctrl_helpers.widgets.plots.autoscale_if_needed`).
-  With ipympl, each blit sends a diff frame (only the changed pixels).
+  Such a redraw keeps the layout of the first draw while the new tick labels fit
+  (:class:`~nlctrl_helpers.widgets._canvas.KeptLayout`): the layout engine, as costly as
+  the draw itself, runs again only when they do not. With ipympl, each blit sends a diff
+  frame (only the changed pixels).
 * **Coalescing.** Changes go through a :class:`~nlctrl_helpers.widgets._coalesce.Coalescer`
   with a single pending slot: while a computation runs, or shortly after one
   (a pause as long as the computation took), new values only replace the
@@ -305,7 +308,8 @@ class Panel:
     dpi : float, optional
         Figure resolution.
     layout : str or None, optional
-        Figure layout engine (``"constrained"`` by default).
+        Figure layout engine (``"constrained"`` by default); it runs at the first draw
+        and again only when tick labels outgrow their room (see the module notes).
     shrink : float, optional
         Rescale an axis when the data fill less than this fraction of it.
     run_on_start : bool, optional

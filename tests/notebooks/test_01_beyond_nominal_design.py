@@ -155,8 +155,9 @@ def test_cascade_prompt(nbk):
     assert abs(k_crit - 17.0) < 0.5  # "about 17"
     nbk.run("cascade.set(kp=16.5)")
     assert nbk.value("cascade.ok")
-    nbk.run("cascade.set(kp=17.5)")
-    assert not nbk.value("cascade.ok") and "unstable" in nbk.value("cascade.status")
+    nbk.run("cascade.set(kp=17.5)")  # a position the slider reaches: shown, with the reason
+    status = nbk.value("cascade.status")
+    assert nbk.value("cascade.ok") and "unstable" in status and f"kp < {k_crit:.1f}" in status
     nbk.run("cascade.reset()")
     wind = [max(abs(v) for v in y(nbk, "cascade", "dist cascade"))]
     for kv in (20.0, 10.0):
