@@ -309,7 +309,8 @@ class KeptLayout:
             self.fig.canvas.mpl_disconnect(cid)
 
     def _limits(self, ax):
-        return (*ax.get_xlim(), *ax.get_ylim())
+        zlim = getattr(ax, "get_zlim", None)  # a 3D axes
+        return (*ax.get_xlim(), *ax.get_ylim(), *(zlim() if zlim is not None else ()))
 
     def _fraction(self, box):
         return None if box is None else box.transformed(self.fig.transFigure.inverted()).extents
@@ -399,6 +400,10 @@ class KeptLayout:
         if not relayout:
             renderer = self.fig.canvas.get_renderer()
             changed = [ax for ax in self.fig.axes if self._seen.get(ax) != self._limits(ax)]
+            # measured here: x and y axes of plain (rectilinear) axes; a 3D or polar one
+            # that changed is laid out again
+            relayout = any(ax.name != "rectilinear" for ax in changed)
+        if not relayout:
             # measure all first: two of them may grow towards each other
             extents = {ax: self._axes_extent(ax, renderer) for ax in changed}
             relayout = not all(self._fits(ax, extents) for ax in changed)

@@ -775,3 +775,16 @@ def test_a_figure_resized_by_the_front_end_is_laid_out_again_at_its_next_draw():
     canvas.draw()  # drawn by the canvas itself, not by the panel
     assert layout.layouts == before + 1
     assert tick_label_problems(panel.fig) == []
+
+
+def test_a_rescaled_3d_axes_is_laid_out_again():
+    # only the x and y axes of plain axes are measured; a 3D axes has a z axis too
+    def setup(fig):
+        ax = fig.add_subplot(projection="3d")
+        return ax.plot([0, 1], [0, 1], [0, 1])[0]
+
+    panel = Panel({"k": (0.0, 0.0, 5.0, 1.0)}, setup, lambda v, line: None, backend="image")
+    layout, ax = panel._blitter.layout, panel.fig.axes[0]
+    assert layout.prepare() is False  # nothing changed: the layout is kept
+    ax.set_zlim(0, 1e4)
+    assert layout.prepare() is True
