@@ -6,6 +6,13 @@ renders only the static parts, whose pixels are cached (``copy_from_bbox``) in
 a ``draw_event`` handler; an update then restores that background and draws
 just the changed artists (``draw_artist``), well under a millisecond.
 
+When the data leave the axis limits the panel rescales and redraws everything. The
+constrained layout engine then costs about as much again as the draw itself, although
+new limits change only the tick labels. :class:`KeptLayout` therefore runs the layout
+engine at the first draw and keeps its result: a later full draw runs it again only
+when an axis' tick labels would reach beyond the room the layout made for them (or
+leave much of it empty), or when a title or axis label changed.
+
 The result reaches the browser through one of two displays:
 
 ``IpymplDisplay``
@@ -33,6 +40,9 @@ import warnings
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.layout_engine import ConstrainedLayoutEngine, TightLayoutEngine
+
+from nlctrl_helpers.core._validate import finite_scalar
 
 BACKENDS = ("auto", "ipympl", "image")
 BACKEND_ENV = "NLCTRL_PANEL_BACKEND"
@@ -168,6 +178,258 @@ def _encode_png(rgba: np.ndarray, compress_level: int = 1) -> bytes:
         return out.getvalue()
 
 
+def _texts(ax) -> tuple:
+    """Return what besides the tick labels a layout makes room for, as strings."""
+    legend = ax.get_legend()
+    entries = tuple(t.get_text() for t in legend.get_texts()) if legend is not None else ()
+    titles = tuple(ax.get_title(loc) for loc in ("left", "center", "right"))
+    return (*titles, ax.get_xlabel(), ax.get_ylabel(), entries)
+
+
+def tick_label_problems(fig: Figure) -> list[str]:
+    """List the drawn tick labels that are clipped by the figure's edge or lie over another axes.
+
+    What a layout must prevent; used to check :class:`KeptLayout`. Call after a draw.
+
+    Examples
+    --------
+    >>> from matplotlib.figure import Figure
+    >>> fig = Figure(figsize=(2, 2), layout="constrained"); canvas = FigureCanvasAgg(fig)
+    >>> ax = fig.add_subplot(); _ = ax.set_ylim(0, 1000); canvas.draw()
+    >>> tick_label_problems(fig)
+    []
+    >>> ax.set_position([0.05, 0.1, 0.9, 0.85]); fig.set_layout_engine("none"); canvas.draw()
+    >>> any("clipped at" in problem for problem in tick_label_problems(fig))
+    True
+    """
+    renderer = fig.canvas.get_renderer()
+    problems = []
+    for i, ax in enumerate(fig.axes):
+        others = [o.get_window_extent(renderer) for o in fig.axes if o is not ax]
+        drawn = []
+        for axis, coordinate in ((ax.xaxis, 0), (ax.yaxis, 1)):
+            low, high = sorted(axis.get_view_interval())
+            drawn += [
+                label
+                for label in axis.get_ticklabels()
+                if low <= label.get_position()[coordinate] <= high
+                and label.get_visible()
+                and label.get_text()
+            ]
+        for label in drawn:
+            box = label.get_window_extent(renderer)
+            inside = 0 <= box.x0 <= box.x1 <= fig.bbox.x1 and 0 <= box.y0 <= box.y1 <= fig.bbox.y1
+            if not inside:
+                where = [round(float(v)) for v in box.extents]
+                problems.append(f"axes {i}: {label.get_text()!r} clipped at {where}")
+            if any(box.overlaps(o) for o in others):
+                problems.append(f"axes {i}: {label.get_text()!r} over another axes")
+    return problems
+
+
+#: points between a grown axis and the figure's edge / another axes' labels, at least
+EDGE_GAP, NEIGHBOUR_GAP = 1.0, 2.0
+
+
+def _overlap(a, b) -> bool:
+    return bool(a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3])
+
+
+class KeptLayout:
+    """Run a figure's layout engine once and keep its result while the labels fit.
+
+    The first full draw runs the engine (constrained or tight); its result, the axes'
+    positions, is then kept (the figure's engine is set to ``"none"``), together with
+    the room each axes got (its tight bounding box as the layout engine measures it,
+    in figure coordinates). Before a later full draw, :meth:`prepare` measures the x
+    and y axis (tick labels, axis labels, offset text) of the axes whose limits
+    changed. The engine runs again for that draw when they reach beyond that room into
+    space that is not free (within ``EDGE_GAP`` points of the figure's edge, where they
+    would be clipped, or within ``NEIGHBOUR_GAP`` points of another axes' room or
+    labels), when they leave more than ``slack`` points of a side they had filled
+    empty, when a title, axis label or legend entry changed, or when the figure was
+    resized (or has figure-level texts or legends, which are not measured). So no tick
+    label is ever clipped or drawn over a neighbour that the layout engine would have
+    moved away.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure; a figure without a constrained or tight layout engine is left alone.
+    slack : float, optional
+        Points of room an axis may leave empty before the layout is recomputed.
+
+    Examples
+    --------
+    >>> from matplotlib.figure import Figure
+    >>> fig = Figure(layout="constrained"); canvas = FigureCanvasAgg(fig)
+    >>> ax = fig.add_subplot(); _ = ax.plot([0, 1], [0, 1])
+    >>> kept = KeptLayout(fig); canvas.draw(); kept.layouts
+    1
+    >>> _ = ax.set_ylim(0, 1.5); kept.prepare(), kept.layouts  # the labels fit: no layout
+    (False, 1)
+    >>> canvas.draw(); _ = ax.set_ylim(0, 2e6); kept.prepare()  # wider labels: layout again
+    True
+    """
+
+    def __init__(self, fig: Figure, slack: float = 12.0):
+        self.fig = fig
+        self.slack = finite_scalar(slack, "slack", low=0.0)
+        engine = fig.get_layout_engine()
+        managed = isinstance(engine, ConstrainedLayoutEngine | TightLayoutEngine)
+        self.engine = engine if managed else None
+        self.layouts = 0  #: draws that ran the layout engine
+        self.checks = 0  #: x or y axes measured
+        self._room = None  # the state the last layout made room for
+        self._seen = {}  # axes -> limits at the last prepare()
+        self._measured = {}  # x or y axis -> ((limits, position), extent)
+        self._now = {}  # axes -> the extent of its x and y axis as last drawn
+        self._cids = []
+        if managed:
+            canvas = fig.canvas
+            self._cids = [
+                canvas.mpl_connect("draw_event", self._on_draw),
+                canvas.mpl_connect("resize_event", self._on_resize),
+            ]
+
+    def _on_draw(self, event) -> None:
+        canvas = self.fig.canvas
+        if event.canvas is canvas and not canvas.is_saving():
+            self._drawn()
+
+    def _on_resize(self, event) -> None:
+        # e.g. the figure resized in the browser (ipympl), which then draws by itself:
+        # that draw must lay the figure out again for its new size
+        if self._room is not None and self._room["size"] != self._size():
+            self.fig.set_layout_engine(self.engine)
+
+    def disconnect(self) -> None:
+        """Stop listening to draws and resizes."""
+        for cid in self._cids:
+            self.fig.canvas.mpl_disconnect(cid)
+
+    def _limits(self, ax):
+        zlim = getattr(ax, "get_zlim", None)  # a 3D axes
+        return (*ax.get_xlim(), *ax.get_ylim(), *(zlim() if zlim is not None else ()))
+
+    def _fraction(self, box):
+        return None if box is None else box.transformed(self.fig.transFigure.inverted()).extents
+
+    def _axis_extent(self, axis, renderer):
+        # measured again only when its limits or its axes' position changed
+        key = (tuple(axis.get_view_interval()), tuple(axis.axes.get_position().bounds))
+        cached = self._measured.get(axis)
+        if cached is None or cached[0] != key:
+            self.checks += 1
+            box = axis.get_tightbbox(renderer, for_layout_only=True)
+            cached = self._measured[axis] = (key, self._fraction(box))
+        return cached[1]
+
+    def _axes_extent(self, ax, renderer):
+        # the union of what the x and y axis draw (tick labels, axis label, offset text)
+        ax.apply_aspect()  # as the draw will (an equal-aspect axes moves with its limits)
+        boxes = [self._axis_extent(axis, renderer) for axis in (ax.xaxis, ax.yaxis)]
+        boxes = [b for b in boxes if b is not None]
+        if not boxes:
+            return None
+        return np.concatenate([np.min(boxes, axis=0)[:2], np.max(boxes, axis=0)[2:]])
+
+    def _room_box(self, ax, extent, renderer):
+        # ax.get_tightbbox(renderer, for_layout_only=True), the layout engine's measure, from
+        # the x and y axis extents already measured (half the cost): the axes itself and
+        # the artists not clipped to it (legends, texts); with a title, measured in full
+        if extent is None or any(ax.get_title(loc) for loc in ("left", "center", "right")):
+            return self._fraction(ax.get_tightbbox(renderer, for_layout_only=True))
+        parts = [extent, self._fraction(ax.get_window_extent(renderer))]
+        for artist in ax.get_default_bbox_extra_artists():
+            box = artist.get_tightbbox(renderer)
+            if box is not None and (box.width != 0 or box.height != 0):
+                parts.append(self._fraction(box))
+        return np.concatenate([np.min(parts, axis=0)[:2], np.max(parts, axis=0)[2:]])
+
+    def _size(self):
+        return tuple(self.fig.get_size_inches())
+
+    def _fits(self, ax, extents) -> bool:
+        room, new = self._room["axes"][ax], extents[ax]
+        if new is None or room["axes"] is None:
+            return new is None and room["axes"] is None
+        width, height = self.fig.bbox.size
+        pt = self.fig.dpi / 72.0  # pixels per point
+        # pixels by which an extent reaches out on each side (left, bottom, right, top)
+        outward = np.array([-width, -height, width, height])
+        beyond = (new - room["box"]) * outward > 0.5
+        if np.any(beyond):
+            # outside its own room: fine only in free space, clear of the figure's edge
+            # and of every other axes' room and labels (never clipped, never over them)
+            edge_gap = np.array([0.0, 0.0, 1.0, 1.0]) - new
+            if np.any(beyond & (edge_gap * outward < EDGE_GAP * pt)):
+                return False
+            grown = new + np.array([-1, -1, 1, 1]) * NEIGHBOUR_GAP * pt / np.abs(outward)
+            for other, other_room in self._room["axes"].items():
+                # the other's room, and its labels now (which may have grown out of it)
+                now = extents.get(other, self._now.get(other))
+                boxes = [] if other is ax else [other_room["box"], now]
+                for box in boxes:
+                    if box is not None and _overlap(grown, box):
+                        return False
+        # a side the axis labels defined at the layout, now far inside: wasted room
+        defined = np.abs((room["axes"] - room["box"]) * outward) <= 1.0
+        freed = (room["axes"] - new) * outward
+        return not np.any(defined & (freed > self.slack * pt))
+
+    def prepare(self) -> bool:
+        """Before a full draw: choose whether it runs the layout engine; return that.
+
+        Examples
+        --------
+        >>> from matplotlib.figure import Figure
+        >>> KeptLayout(Figure(layout=None)).prepare()
+        False
+        """
+        if self.engine is None:
+            return False
+        relayout = self._room is None or self._room["size"] != self._size()
+        relayout = relayout or bool(self.fig.texts or self.fig.legends)  # not measured
+        if not relayout:  # a title, axis label or legend entry changed, or a new axes
+            rooms = self._room["axes"]
+            relayout = any(
+                ax not in rooms or rooms[ax]["box"] is None or rooms[ax]["texts"] != _texts(ax)
+                for ax in self.fig.axes
+            )
+        if not relayout:
+            renderer = self.fig.canvas.get_renderer()
+            changed = [ax for ax in self.fig.axes if self._seen.get(ax) != self._limits(ax)]
+            # measured here: x and y axes of plain (rectilinear) axes; a 3D or polar one
+            # that changed is laid out again
+            relayout = any(ax.name != "rectilinear" for ax in changed)
+        if not relayout:
+            # measure all first: two of them may grow towards each other
+            extents = {ax: self._axes_extent(ax, renderer) for ax in changed}
+            relayout = not all(self._fits(ax, extents) for ax in changed)
+            if not relayout:
+                self._seen.update((ax, self._limits(ax)) for ax in changed)
+                self._now.update(extents)
+        self.fig.set_layout_engine(self.engine if relayout else "none")
+        return relayout
+
+    def _drawn(self) -> None:
+        # after a draw: if it ran the layout engine, record the room it made
+        if self.fig.get_layout_engine() is not self.engine:
+            return
+        self.layouts += 1
+        renderer = self.fig.canvas.get_renderer()
+        axes = {}
+        for ax in self.fig.axes:
+            extent = self._axes_extent(ax, renderer)
+            axes[ax] = {"texts": _texts(ax), "box": self._room_box(ax, extent, renderer)}
+            axes[ax]["axes"] = extent
+        self._room = {"size": self._size(), "axes": axes}
+        self._seen = {ax: self._limits(ax) for ax in self.fig.axes}
+        self._now = {ax: room["axes"] for ax, room in axes.items()}
+        self.fig.set_layout_engine("none")  # keep these positions
+
+
 class Blitter:
     """Redraw ``artists`` of ``fig`` over a cached background.
 
@@ -197,6 +459,7 @@ class Blitter:
         self._background_size = None
         self.full_draws = 0
         self.blits = 0
+        self.layout = KeptLayout(fig)
         self._cid = fig.canvas.mpl_connect("draw_event", self._on_draw)
 
     def _on_draw(self, event) -> None:
@@ -215,8 +478,12 @@ class Blitter:
             self.fig.draw_artist(artist)
 
     def full(self) -> None:
-        """Redraw everything (new background), e.g. after axis limits changed."""
+        """Redraw everything (new background), e.g. after axis limits changed.
+
+        The layout engine runs only when the labels no longer fit (see :class:`KeptLayout`).
+        """
         self.full_draws += 1
+        self.layout.prepare()
         self.fig.canvas.draw()
 
     def blit(self) -> None:
@@ -231,6 +498,7 @@ class Blitter:
     def disconnect(self) -> None:
         """Stop listening to draws."""
         self.fig.canvas.mpl_disconnect(self._cid)
+        self.layout.disconnect()
 
 
 class ImageDisplay:

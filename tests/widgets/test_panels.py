@@ -12,6 +12,7 @@ from matplotlib._pylab_helpers import Gcf
 from PIL import Image
 from scipy.integrate import solve_ivp
 
+from nlctrl_helpers.widgets._canvas import tick_label_problems
 from nlctrl_helpers.widgets._coalesce import Coalescer
 from nlctrl_helpers.widgets.panels import PANEL_CLASS, STATUS_CLASS, Panel
 from nlctrl_helpers.widgets.plots import plot_phase_portrait, plot_time_response
@@ -682,3 +683,108 @@ def test_the_pages_own_float_for_a_grid_point_is_that_grid_point_not_a_change():
     assert panel.status == status and "parameters changed" not in panel.status
     browser_sends(panel.controls["r"], 0.01 + 36 * 0.01)  # a real move, to 0.37
     assert panel.values["r"] == 0.37 and "parameters changed" in panel.status
+
+
+# ------------------------------------------------- the layout kept across rescales
+def decades_panel():
+    """Two axes side by side whose y data span 10**k: wider tick labels as k grows."""
+
+    def setup(fig):
+        left, right = fig.subplots(1, 2)
+        right.set_ylabel("y [m]")
+        lines = [ax.plot(T, np.sin(T), label=name)[0] for ax, name in ((left, "a"), (right, "b"))]
+        left.legend(loc="upper left", bbox_to_anchor=(1.0, 1.0))  # outside, on the right
+        return lines
+
+    def update(values, lines):
+        for sign, line in zip((1, -1), lines, strict=True):
+            line.set_ydata(sign * 10 ** values["k"] * np.sin(3 * T))
+
+    return Panel({"k": (0.0, 0.0, 6.0, 1.0)}, setup, update, backend="image")
+
+
+def positions(fig):
+    return np.array([ax.get_position().bounds for ax in fig.axes])
+
+
+def test_a_rescale_whose_labels_fit_keeps_the_layout_and_redraws_without_it():
+    panel = decades_panel()
+    layout = panel._blitter.layout
+    first, before = layout.layouts, positions(panel.fig)
+    assert first == 1  # the first draw ran the constrained layout
+    panel.fig.axes[0].set_ylim(-0.5, 0.5, auto=True)  # data outside: the update rescales
+    panel.set(k=0.0)
+    assert panel.last_timing["full"] is True
+    assert layout.layouts == first  # labels as wide as before: the layout was kept
+    np.testing.assert_array_equal(positions(panel.fig), before)
+    assert tick_label_problems(panel.fig) == []
+
+
+def test_a_rescale_to_large_numbers_lays_out_again_and_clips_no_tick_label():
+    panel = decades_panel()
+    layout = panel._blitter.layout
+    for k in (3.0, 5.0):
+        before = layout.layouts
+        panel.set(k=k)
+        assert panel.last_timing["full"] is True
+        assert layout.layouts == before + 1  # wider labels: the layout ran again
+        assert tick_label_problems(panel.fig) == []
+    assert max(abs(v) for v in panel.fig.axes[1].get_ylim()) > 1e5
+
+
+def test_labels_that_shrink_back_get_the_first_layout_again():
+    panel = decades_panel()
+    start = positions(panel.fig)
+    panel.set(k=5.0)
+    assert not np.allclose(positions(panel.fig), start)  # room for "-100000"
+    panel.set(k=0.0)
+    np.testing.assert_allclose(positions(panel.fig), start, atol=1e-9)
+
+
+def test_without_the_layout_check_a_rescale_would_clip_labels(monkeypatch):
+    # the check above can fail: keeping the first layout blindly clips the labels
+    from nlctrl_helpers.widgets._canvas import KeptLayout
+
+    monkeypatch.setattr(KeptLayout, "_fits", lambda self, ax, extents: True)
+    panel = decades_panel()
+    panel.set(k=5.0)  # labels such as "-100000"
+    assert panel._blitter.layout.layouts == 1
+    assert tick_label_problems(panel.fig) != []
+
+
+def test_the_room_recorded_at_a_layout_is_what_the_layout_engine_measures():
+    panel = decades_panel()
+    panel.set(k=3.0)  # a second layout, with other labels
+    renderer = panel.fig.canvas.get_renderer()
+    to_figure = panel.fig.transFigure.inverted()
+    room = panel._blitter.layout._room["axes"]
+    for ax in panel.fig.axes:
+        engine_box = ax.get_tightbbox(renderer, for_layout_only=True).transformed(to_figure)
+        np.testing.assert_allclose(room[ax]["box"], engine_box.extents, atol=1e-9)
+
+
+def test_a_figure_resized_by_the_front_end_is_laid_out_again_at_its_next_draw():
+    from matplotlib.backend_bases import ResizeEvent
+
+    panel = decades_panel()
+    panel.set(k=4.0)
+    layout, canvas = panel._blitter.layout, panel.fig.canvas
+    before = layout.layouts
+    panel.fig.set_size_inches(4.0, 2.5)  # as ipympl's handle_resize does, then the event
+    canvas.callbacks.process("resize_event", ResizeEvent("resize_event", canvas))
+    canvas.draw()  # drawn by the canvas itself, not by the panel
+    assert layout.layouts == before + 1
+    assert tick_label_problems(panel.fig) == []
+
+
+def test_a_rescaled_3d_axes_is_laid_out_again():
+    # only the x and y axes of plain axes are measured; a 3D axes has a z axis too
+    def setup(fig):
+        ax = fig.add_subplot(projection="3d")
+        return ax.plot([0, 1], [0, 1], [0, 1])[0]
+
+    panel = Panel({"k": (0.0, 0.0, 5.0, 1.0)}, setup, lambda v, line: None, backend="image")
+    layout, ax = panel._blitter.layout, panel.fig.axes[0]
+    assert layout.prepare() is False  # nothing changed: the layout is kept
+    ax.set_zlim(0, 1e4)
+    assert layout.prepare() is True
