@@ -285,7 +285,7 @@ def test_call_bounded_returns_the_value():
     assert call_bounded(sp.expand, ((x + 1) ** 2,), timeout=30) == x**2 + 2 * x + 1
 
 
-def test_call_bounded_stops_a_slow_simplify_with_a_clear_message():
+def test_call_bounded_stops_a_slow_simplify_with_a_clear_message(quick_wall_clock):
     with pytest.raises(TimeoutError, match=r"^the computation did not finish within 0.3 s$"):
         call_bounded(_slow_simplify, (sp.sin(x) ** 2 + sp.cos(x) ** 2,), timeout=0.3)
 
@@ -295,7 +295,7 @@ def test_call_bounded_reports_the_error_of_the_call():
         call_bounded(_raises, ("no way",), timeout=30)
 
 
-def test_call_bounded_works_outside_the_main_thread():
+def test_call_bounded_works_outside_the_main_thread(quick_wall_clock):
     caught = []
 
     def run():

@@ -331,7 +331,7 @@ class TestExpressionDecision:
         assert not result.passed
         assert "could not be checked" in result.message
 
-    def test_timeout_gives_a_failed_result(self, monkeypatch):
+    def test_timeout_gives_a_failed_result(self, monkeypatch, quick_wall_clock):
         check = make_expression_check(x**2, timeout=0.2)
 
         def slow(expr):
@@ -345,7 +345,7 @@ class TestExpressionDecision:
             "Checking your answer took longer than 0.2 s, so it could not be decided."
         )
 
-    def test_slow_symbolic_fallback_is_stopped(self, monkeypatch):
+    def test_slow_symbolic_fallback_is_stopped(self, monkeypatch, quick_wall_clock):
         f = sp.Function("f")
         check = make_expression_check(f(x) * (x + 1), timeout=0.3)
 
@@ -368,7 +368,7 @@ class TestExpressionDecision:
         assert signal.getsignal(signal.SIGALRM) is before
         assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)
 
-    def test_timeout_outside_the_main_thread(self, monkeypatch):
+    def test_timeout_outside_the_main_thread(self, monkeypatch, quick_wall_clock):
         release = threading.Event()
         check = make_expression_check(x**2, timeout=0.2)
 
