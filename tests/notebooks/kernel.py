@@ -69,6 +69,9 @@ class KernelNotebook:
             timeout=timeout,
             kernel_name="python3",
             resources={"metadata": {"path": str(self.path.parent)}},
+            # every test has asked its questions when the kernel stops: kill it rather than
+            # wait (about 0.5 s per kernel) for a graceful shutdown nobody looks at
+            shutdown_kernel="immediate",
         )
         self._extra = 0
 
