@@ -111,7 +111,12 @@ notebooks: $(STAMP)
 test-notebook: $(STAMP)
 	"$(BIN)/pytest" -q tests/notebooks -k "$(basename $(notdir $(NB)))"
 
-test: lint unit notebooks
+# `make test` = lint, then unit tests, doctests and every notebook in ONE pytest session on
+# the two workers (what `make unit` and `make notebooks` run, without a second start-up):
+# xdist hands out the notebooks' groups first (the largest units) and fills the workers
+# with unit tests around them, so neither phase waits for the other's slowest part.
+test: lint
+	"$(BIN)/pytest" -q $(NB_ARGS) tests --doctest-modules nlctrl_helpers
 
 # ---- the lock and the newest / oldest checks --------------------------------------------
 # uv resolves (pinned here, so a refresh does not depend on uv's release); pip installs.

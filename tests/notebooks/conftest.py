@@ -7,8 +7,11 @@ level, then every test takes ``nbk`` and asks the kernel (``nbk.value(...)``,
 module fails with the cell named. ``test_run_all.py`` skips notebooks that have a module.
 
 Every test about one notebook (its module, and ``test_answers_hidden.py``'s tests of it)
-is put in one xdist group (``make notebooks`` runs ``--dist loadgroup``), so they run in
-one worker, which executes the notebook once (:func:`kernel.after_run_all`).
+is put in one xdist group (``make notebooks`` and ``make test`` run ``--dist loadgroup``),
+so they run in one worker, which executes the notebook once (:func:`kernel.after_run_all`).
+Only those are grouped: the tests of ``test_run_all.py`` (a solutions notebook each) and
+``test_student_view.py`` (a small notebook each), and the unit tests when ``make test``
+runs them in the same session, go to whichever worker is free.
 """
 
 import pathlib
@@ -20,21 +23,27 @@ sys.path.insert(0, __import__("os").path.dirname(__file__))
 
 from kernel import ROOT, KernelNotebook  # noqa: E402
 
+HERE = pathlib.Path(__file__).resolve().parent
 
-def _group(item) -> str:
-    """The notebook an item is about (its stem), else its file."""
+
+def _group(item) -> str | None:
+    """The notebook an item of this folder is about (its stem), else None (no group)."""
+    if item.path.parent != HERE:
+        return None  # a unit test, when one session runs the whole suite
     module = item.path.stem
     if module.startswith("test_") and module[5:7].isdigit():
         return module[5:]
     path = getattr(getattr(item, "callspec", None), "params", {}).get("notebook")
     if module == "test_answers_hidden" and path is not None:
         return pathlib.Path(path).stem
-    return module
+    return None
 
 
 def pytest_collection_modifyitems(items):
     for item in items:
-        item.add_marker(pytest.mark.xdist_group(_group(item)))
+        group = _group(item)
+        if group is not None:
+            item.add_marker(pytest.mark.xdist_group(group))
 
 
 def notebook_fixture(relpath: str):
