@@ -14,6 +14,10 @@ after the front end's "initialized" message). The pass is then repeated at a dev
 ratio of 2 (HiDPI: the browser asks for 4x the pixels), on the midpoints between the first
 pass's positions so that caches of already computed runs do not hide the work.
 
+Each row also gives where the time goes at device ratio 1: the medians of the panel's own
+callback (``Panel.last_timing["update"]``: simulate, solve) and of drawing and sending the
+frame (``"draw"``), and the share of updates that needed a full redraw (a rescale).
+
 Targets: no update over 50 ms at any position (device ratio 1); the median of a 2-axes panel
 <= 10 ms, and <= 15 ms at HiDPI x2. Prints one row per panel and ends with one ``ok:`` or
 ``OVER:`` line naming the worst figure; exits 1 when a notebook could not be run or a panel
@@ -59,7 +63,10 @@ def timed_update(p, **values):
     p.set(**values)
     if not p.live:
         p.run()
-    return 1e3 * (time.perf_counter() - t0), 1e3 * (time.process_time() - c0)
+    lt = p.last_timing if p.ok else {}
+    return (1e3 * (time.perf_counter() - t0), 1e3 * (time.process_time() - c0),
+            1e3 * lt.get("update", float("nan")), 1e3 * lt.get("draw", float("nan")),
+            bool(lt.get("full", False)))
 
 def positions(c, n, mid):
     lo, hi, step = float(c.min), float(c.max), float(c.step)
@@ -69,7 +76,7 @@ def positions(c, n, mid):
     return sorted({min(hi, lo + round((x - lo) / step) * step) for x in xs})
 
 def sweep(p, mid):
-    rows = []  # (control, value, wall ms, cpu ms, ok, status)
+    rows = []  # (control, value, wall ms, cpu ms, ok, status, callback ms, draw ms, full)
     for name, c in p.controls.items():
         if isinstance(c, W.FloatSlider):
             values = positions(c, POINTS, mid)
@@ -78,9 +85,9 @@ def sweep(p, mid):
         else:
             values = list(p._options[name])
         for v in values:
-            wall, cpu = timed_update(p, **{name: v})
+            wall, cpu, cb, drawn, full = timed_update(p, **{name: v})
             rows.append((name, v if not isinstance(v, float) else round(v, 6), wall, cpu,
-                         bool(p.ok), p.status[:160]))
+                         bool(p.ok), p.status[:160], cb, drawn, full))
         p.reset()
     return rows
 
@@ -152,6 +159,11 @@ def summarise(entry) -> dict:
             "worst": max(wall) if wall else float("nan"),
             "worst_at": max(rows, key=lambda r: r[2])[:2] if rows else None,
             "cpu_median": float(np.median([r[3] for r in rows])) if rows else float("nan"),
+            # what the time goes to: the panel's callback (simulate, solve) vs draw + send,
+            # and the share of updates that needed a full redraw (a rescale)
+            "cb_median": float(np.nanmedian([r[6] for r in rows])) if rows else float("nan"),
+            "draw_median": float(np.nanmedian([r[7] for r in rows])) if rows else float("nan"),
+            "full_share": float(np.mean([r[8] for r in rows])) if rows else float("nan"),
             "failed": [(r[0], r[1], r[5]) for r in rows if not r[4]],
         }
     return s
@@ -172,7 +184,10 @@ def main(argv=None) -> int:
     worst = (0.0, "")  # (ratio to its target, text)
     print(f"panel sweep: python {platform.python_version()}, {args.points} positions per slider, "
           f"load average {os.getloadavg()[0]:.2f} at start")  # fmt: skip
-    head = "  dpr1 med / p95 / worst ms   dpr2 med / p95 / worst ms  CPU med  worst position"
+    head = (
+        "  dpr1 med / p95 / worst ms   dpr2 med / p95 / worst ms  CPU med"
+        "  callback/draw med  full  worst position"
+    )
     print(f"\n{'notebook / panel':58s}{head}")
     for path in paths:
         start = time.perf_counter()
@@ -196,7 +211,10 @@ def main(argv=None) -> int:
                 else f"     {'-':>8s} {'-':>6s} {'-':>7s}"
             )
             at = "{}={}".format(*d1["worst_at"]) if d1["worst_at"] else ""
-            print(f"{label:58s}{cols}  {d1['cpu_median']:7.1f}  {at}  [{entry['axes']} axes]")
+            split = f"{d1['cb_median']:8.1f} /{d1['draw_median']:6.1f}"
+            split += f" {100 * d1['full_share']:4.0f}%"
+            print(f"{label:58s}{cols}  {d1['cpu_median']:7.1f}  {split}  {at}  "
+                  f"[{entry['axes']} axes]")  # fmt: skip
             for name, value, status in d1["failed"] + d2["failed"]:
                 problems.append(f"{label}: update failed at {name}={value}: {status}")
             checks = [(d1["worst"], WORST_MS, f"worst {d1['worst']:.0f} ms at {at}")]
