@@ -3,8 +3,11 @@
 Run:  .venv/bin/python benchmarks/bench_panel.py [--repeat N]
 
 The figure is the typical course panel: two axes (time response of a 2-state
-system, and its phase plane), a simulation over 5 s, 501 output points. Only the
-kernel side is timed; the browser's decoding and painting are not included.
+system, and its phase plane), a simulation over 5 s, 501 output points. The "diff frame
+PNG" rows time encoding the frame ipympl sends after a blit (matplotlib WebAgg's diff image
+of the whole figure) at PIL's default zlib level, as WebAgg does, and at level 1, at device
+ratios 1 and 2: what bounds the draw-and-send part. Only the kernel side is timed; the
+browser's decoding and painting are not included.
 Ends with one ``ok:``/``OVER:`` line (ipympl with the front end connected, target median
 <= 25 ms); exits 1 when that row could not be measured (no ipympl), 2 when over target.
 """
@@ -12,6 +15,7 @@ Ends with one ``ok:``/``OVER:`` line (ipympl with the front end connected, targe
 from __future__ import annotations
 
 import argparse
+import io
 import platform
 import sys
 import time
@@ -81,6 +85,33 @@ def timed(func, repeat) -> list[float]:
     return out
 
 
+def diff_frame(simulate, ratio: int) -> np.ndarray:
+    """The RGBA diff image of one blitted update at device ratio ``ratio`` (WebAgg's rule)."""
+    fig = Figure(figsize=(8, 3.5), dpi=100 * ratio)
+    FigureCanvasAgg(fig)
+    setup, update = setup_two_axes(simulate)
+    artists = setup(fig)
+    blitter = Blitter(fig, artists)
+    blitter.full()
+    before = np.asarray(fig.canvas.buffer_rgba()).copy()
+    update(sweep(1), artists)
+    blitter.blit()
+    after = np.asarray(fig.canvas.buffer_rgba()).copy()
+    old, new = before.view(np.uint32).squeeze(2), after.view(np.uint32).squeeze(2)
+    return np.where(new != old, new, 0).view(np.uint8).reshape(after.shape)
+
+
+def encode(rgba: np.ndarray, level: int | None) -> bytes:
+    """PNG bytes of ``rgba``: PIL's default zlib level (``None``) or ``level``."""
+    from PIL import Image
+
+    out = io.BytesIO()
+    Image.fromarray(rgba).save(
+        out, format="png", **({} if level is None else {"compress_level": level})
+    )
+    return out.getvalue()
+
+
 def setup_two_axes(simulate):
     draw, update = draw_two_axes(simulate)
     return (lambda fig: draw(*fig.subplots(1, 2))), update
@@ -146,6 +177,17 @@ def main(repeat: int) -> int:
     rows.append(("draw (blit): restore + 3 lines", *stats(timed(lambda i: blitter.blit(), repeat))))
     rows.append(("image-fallback encode (PNG, level 1)",
                  *stats(timed(lambda i: png_bytes(fig.canvas), repeat))))  # fmt: skip
+
+    # the frame ipympl sends after a blit: matplotlib WebAgg's diff image (changed pixels,
+    # the rest 0) of the whole figure, PNG-encoded by PIL at its default zlib level; the
+    # same at level 1 (which matplotlib offers no setting for) shows what that costs
+    for ratio in (1, 2):
+        frame = diff_frame(sim, ratio)
+        px = f"{frame.shape[1]}x{frame.shape[0]} px"
+        for level in (None, 1):
+            word = "PIL default level (as WebAgg)" if level is None else "zlib level 1"
+            samples = timed(lambda i, f=frame, v=level: encode(f, v), repeat)
+            rows.append((f"diff frame PNG, {px}, {word}", *stats(samples)))
 
     # end to end through the Panel (update callback + draw + sending the frame)
     panels = [("image", {}), ("image", {"builder": True})]
