@@ -312,6 +312,12 @@ class Panel:
         and again only when tick labels outgrow their room (see the module notes).
     shrink : float, optional
         Rescale an axis when the data fill less than this fraction of it.
+    headroom : float, optional
+        When the data leave an axis, its new limits reach this fraction of the new span
+        beyond them on that side (see
+        :func:`~nlctrl_helpers.widgets.plots.autoscale_if_needed`), so that the next
+        steps of a slider moving on stay on the fast redraw (blitting). Not at the
+        defaults: the panel opens, and resets, with limits that fit the data.
     run_on_start : bool, optional
         Compute once with the defaults when the panel is created.
     call_later : callable, optional
@@ -375,6 +381,7 @@ class Panel:
         dpi: float = 100,
         layout: str | None = "constrained",
         shrink: float = 0.25,
+        headroom: float = 0.25,
         run_on_start: bool = True,
         call_later: Callable | None = None,
         min_gap: float = 0.0,
@@ -390,6 +397,7 @@ class Panel:
         self._shrink = finite_scalar(
             shrink, "shrink", low=0.0, high=1.0, low_open=True, high_open=True
         )
+        self._headroom = finite_scalar(headroom, "headroom", low=0.0, high=1.0, high_open=True)
         self.backend = resolve_backend(backend)
         self.live = bool(live)
         self._update = update
@@ -570,8 +578,13 @@ class Panel:
             if problem:
                 raise _Rejected(problem)
             drawing = True
+            # at the defaults (the opening view, a reset) the limits fit the data
+            room = 0.0 if dict(values) == self._defaults else self._headroom
             full = any(
-                [autoscale_if_needed(ax, self._flat, shrink=self._shrink) for ax in self._axes]
+                [
+                    autoscale_if_needed(ax, self._flat, shrink=self._shrink, headroom=room)
+                    for ax in self._axes
+                ]
             )
             before = self._blitter.full_draws
             if full:

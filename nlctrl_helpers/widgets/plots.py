@@ -259,7 +259,9 @@ def _finite_bounds(artists, axis: int):
     return (lo, hi) if lo <= hi else None
 
 
-def autoscale_if_needed(ax: Axes, artists=None, *, shrink: float = 0.25) -> bool:
+def autoscale_if_needed(
+    ax: Axes, artists=None, *, shrink: float = 0.25, headroom: float = 0.0
+) -> bool:
     """Rescale ``ax`` only if the data left its limits or fill much less of them.
 
     Rescaling forces a full redraw, which costs far more than redrawing a few
@@ -274,6 +276,12 @@ def autoscale_if_needed(ax: Axes, artists=None, *, shrink: float = 0.25) -> bool
         Lines whose data must be visible (default: all lines of ``ax``).
     shrink : float, optional
         Rescale too when the data span less than this fraction of the view, in (0, 1).
+    headroom : float, optional
+        When the data left the limits, the new limits reach this fraction of the new
+        span further on each side where they left (in the axis' own scale, so a log
+        axis stays positive), in [0, 1). A response that keeps growing while a slider
+        moves on then stays inside for the next steps instead of forcing a full redraw
+        at every step. 0: fit the data (with matplotlib's margins).
 
     Returns
     -------
@@ -289,14 +297,24 @@ def autoscale_if_needed(ax: Axes, artists=None, *, shrink: float = 0.25) -> bool
     (True, True)
     >>> autoscale_if_needed(ax)
     False
+
+    With headroom, a response that grows on by a little more stays inside:
+
+    >>> _ = update_line(line, [0.0, 50.0, 200.0])
+    >>> autoscale_if_needed(ax, headroom=0.25), bool(ax.get_ylim()[1] > 250)
+    (True, True)
+    >>> _ = update_line(line, [0.0, 50.0, 240.0]); autoscale_if_needed(ax, headroom=0.25)
+    False
     """
     shrink = finite_scalar(shrink, "shrink", low=0.0, high=1.0, low_open=True, high_open=True)
+    headroom = finite_scalar(headroom, "headroom", low=0.0, high=1.0, high_open=True)
     artists = list(ax.lines) if artists is None else [a for a in artists if a.axes is ax]
     checks = (
         (0, ax.get_autoscalex_on(), ax.get_xlim()),
         (1, ax.get_autoscaley_on(), ax.get_ylim()),
     )
     wanted = False
+    state = {}  # axis -> (below, above, small, old limits): why it would rescale
     for axis, auto, (v0, v1) in checks:
         bounds = _finite_bounds(artists, axis)
         if not auto or bounds is None:
@@ -304,16 +322,43 @@ def autoscale_if_needed(ax: Axes, artists=None, *, shrink: float = 0.25) -> bool
         vlo, vhi = min(v0, v1), max(v0, v1)
         span = vhi - vlo
         tol = 1e-9 * max(span, 1e-300)
-        outside = bounds[0] < vlo - tol or bounds[1] > vhi + tol
+        below, above = bounds[0] < vlo - tol, bounds[1] > vhi + tol
         small = (bounds[1] - bounds[0]) < shrink * span
-        wanted = wanted or outside or small
+        state[axis] = (below, above, small, (v0, v1))
+        wanted = wanted or below or above or small
     if not wanted:
         return False
     before = (ax.get_xlim(), ax.get_ylim())
     ax.relim(visible_only=True)
     ax.autoscale_view()
+    if headroom > 0:
+        for axis, (below, above, small, old) in state.items():
+            _with_headroom(ax, axis, below, above, small, old, headroom)
     after = (ax.get_xlim(), ax.get_ylim())
     return not np.allclose(before, after, rtol=1e-9, atol=0.0)
+
+
+def _with_headroom(ax: Axes, axis: int, below, above, small, old, headroom: float) -> None:
+    # after autoscale_view fitted x (0) or y (1) to the data: a side the data left gets
+    # headroom x the fitted span beyond it; a side they did not leave keeps its old limit
+    # (unless the data fill too little of the view: then the fit stays), so the view only
+    # grows until it is far too big. In the axis' scale (log: by a factor); autoscaling
+    # stays on.
+    which = ax.xaxis if axis == 0 else ax.yaxis
+    get, set_ = (ax.get_xlim, ax.set_xlim) if axis == 0 else (ax.get_ylim, ax.set_ylim)
+    if small and not (below or above):
+        return
+    scale = which.get_transform()
+    f0, f1 = scale.transform(get())
+    o0, o1 = scale.transform(old)
+    flip = f0 > f1  # an inverted axis
+    (lo, hi), (old_lo, old_hi) = sorted((f0, f1)), sorted((o0, o1))
+    grow = headroom * (hi - lo)
+    lo = lo - grow if below else (lo if small else old_lo)
+    hi = hi + grow if above else (hi if small else old_hi)
+    n0, n1 = scale.inverted().transform([hi, lo] if flip else [lo, hi])
+    if np.isfinite(n0) and np.isfinite(n1) and n0 != n1:
+        set_(n0, n1, auto=True)
 
 
 @dataclass

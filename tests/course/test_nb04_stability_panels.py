@@ -61,15 +61,22 @@ def test_concepts_panel_vinograd_excursion():
 
 
 def test_concepts_panel_limits_follow_delta_without_clipped_tick_labels():
-    # every delta rescales the equal-aspect phase plane (a full redraw); the layout of the
-    # first draw is kept while the labels fit, and no tick label is ever clipped
+    # the equal-aspect phase plane follows delta: it rescales (a full redraw) when the
+    # circle leaves it or fills little of it; the layout of the first draw is kept while
+    # the labels fit, and no tick label is ever clipped
     from nlctrl_helpers.widgets._canvas import tick_label_problems
 
     panel = stability_panels.concepts_panel(backend="image")
     layout = panel._blitter.layout
-    for delta in (0.01, 0.05, 0.2, 0.5, 0.75, 1.0):
+    full = 0
+    for delta in (0.01, 0.05, 0.2, 0.5, 0.75, 1.0, 0.3, 0.05):
         panel.set(delta=delta)
-        assert panel.ok and panel.last_timing["full"], panel.status
+        assert panel.ok, panel.status
+        full += panel.last_timing["full"]
+        x0, x1 = panel.fig.axes[0].get_xlim()
+        assert x0 < -delta and delta < x1  # the start circle is in view
+        assert 2 * delta > 0.25 * (x1 - x0)  # and fills the view, not a corner of it
         assert tick_label_problems(panel.fig) == [], delta
+    assert full >= 5  # the plane followed delta up and down
     assert layout.layouts < panel.full_draws  # some rescales kept the layout
     panel.close()

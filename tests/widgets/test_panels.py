@@ -788,3 +788,37 @@ def test_a_rescaled_3d_axes_is_laid_out_again():
     assert layout.prepare() is False  # nothing changed: the layout is kept
     ax.set_zlim(0, 1e4)
     assert layout.prepare() is True
+
+
+def growing_panel(**kwargs):
+    """One line that grows with the slider on one side only, like a drifting estimate."""
+
+    def setup(fig):
+        return fig.add_subplot().plot(T, T)[0]
+
+    def update(values, line):
+        line.set_ydata(values["a"] * T)
+
+    return Panel({"a": (1.0, 0.5, 3.0, 0.1)}, setup, update, backend="image", **kwargs)
+
+
+def test_headroom_saves_full_redraws_and_the_panel_opens_fitting_the_data():
+    counts, openings = {}, {}
+    for headroom in (0.0, 0.25):
+        panel = growing_panel(headroom=headroom)
+        openings[headroom] = panel.fig.axes[0].get_ylim()
+        start = panel.full_draws
+        for a in np.arange(1.1, 2.05, 0.1):  # a slider dragged up, step by step
+            panel.set(a=float(a))
+            low, high = panel.fig.axes[0].get_ylim()
+            assert low <= 0 and 2 * a <= high  # the data stay in view
+            assert high < 2 * a * 1.7  # and fill most of it
+        counts[headroom] = panel.full_draws - start
+        panel.close()
+    # without headroom each step leaves matplotlib's 5 % margin: a full redraw every time
+    assert counts[0.0] == 10
+    assert counts[0.25] <= 4
+    # at the defaults no headroom: the panel opens with the limits that fit its data
+    np.testing.assert_allclose(openings[0.25], openings[0.0])
+    with pytest.raises(ValueError, match="headroom"):
+        growing_panel(headroom=-0.1)

@@ -137,6 +137,58 @@ def test_autoscale_constant_data_settles_and_fixed_limits_are_respected():
         autoscale_if_needed(ax, shrink=1.5)
 
 
+def test_headroom_keeps_a_growing_response_inside_for_the_next_steps():
+    # a response that grows step by step (a slider moving on): without headroom every
+    # step leaves the new limits again (a full redraw each); with it, the next ones fit
+    def steps(headroom):
+        ax, line = _axes_with_line(np.linspace(0, 1, 11))
+        rescales = []
+        for top in (1.5, 1.6, 1.7, 1.8, 1.9):
+            line.set_ydata(np.linspace(0, top, 11))
+            rescales.append(autoscale_if_needed(ax, headroom=headroom))
+            assert ax.get_ylim()[0] <= 0 and top <= ax.get_ylim()[1]  # the data in view
+        return rescales, ax
+
+    assert steps(0.0)[0] == [True] * 5
+    rescales, ax = steps(0.25)
+    assert rescales == [True, False, False, False, False]
+    low, high = ax.get_ylim()
+    # only the side the data left got the room: 25 % of the fitted view (data 0..1.5 and
+    # matplotlib's 5 % margins) above; below, the data stayed inside: the old limit kept
+    assert low == pytest.approx(-0.05 * 1.0)
+    assert high == pytest.approx(1.5 * 1.05 + 0.25 * 1.5 * 1.1)
+    assert ax.get_autoscaley_on()
+
+
+def test_headroom_leaves_the_fit_when_the_data_fill_little_of_the_view():
+    ax, line = _axes_with_line(np.linspace(0, 10, 11))
+    line.set_ydata(np.linspace(0, 1, 11))  # inside, but under 25 % of the view: fit again
+    assert autoscale_if_needed(ax, headroom=0.25) is True
+    assert ax.get_ylim() == pytest.approx((-0.05, 1.05))
+
+
+def test_headroom_on_a_log_axis_is_a_factor_and_stays_positive():
+    ax, line = _axes_with_line(np.logspace(0, 1, 11))
+    ax.set_yscale("log")
+    ax.autoscale_view()
+    line.set_ydata(np.logspace(-3, 1, 11))  # leaves below: three decades lower
+    assert autoscale_if_needed(ax, headroom=0.25) is True
+    low, high = ax.get_ylim()
+    fitted = np.log10(ax.dataLim.y1) - np.log10(ax.dataLim.y0)
+    assert 0 < low < 1e-3 and high < 100
+    # below the data: matplotlib's 5 % margin, then a quarter of the fitted view (data
+    # and margins), in decades
+    assert np.log10(1e-3 / low) == pytest.approx(0.05 * fitted + 0.25 * fitted * 1.1)
+
+
+def test_headroom_must_be_a_fraction():
+    ax, _ = _axes_with_line(np.zeros(3))
+    with pytest.raises(ValueError, match=r"headroom must be in \[0, 1\)"):
+        autoscale_if_needed(ax, headroom=1.0)
+    with pytest.raises(ValueError, match="headroom"):
+        autoscale_if_needed(ax, headroom=float("nan"))
+
+
 # ---------------------------------------------------------------- phase portrait
 def test_quiver_field_points_along_f():
     pp = plot_phase_portrait(_pendulum, (-2, 2), (-1, 1), density=5, labels=("q", "p"),
