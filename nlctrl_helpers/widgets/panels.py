@@ -316,8 +316,8 @@ class Panel:
         When the data leave an axis, its new limits reach this fraction of the new span
         beyond them on that side (see
         :func:`~nlctrl_helpers.widgets.plots.autoscale_if_needed`), so that the next
-        steps of a slider moving on stay on the fast redraw (blitting). Not at the
-        defaults: the panel opens, and resets, with limits that fit the data.
+        steps of a slider moving on stay on the fast redraw (blitting). None at the
+        defaults: the panel opens with limits that fit its data, and a reset adds none.
     run_on_start : bool, optional
         Compute once with the defaults when the panel is created.
     call_later : callable, optional

@@ -366,7 +366,7 @@ def cascade_panel(*, backend: str = "auto") -> Panel:
         if np.max(np.linalg.eigvals(casc.A).real) >= 0:
             # a position the slider reaches: the growing response is the lesson, shown
             # (clipped, it leaves the fixed axes) with the reason instead of an error
-            kc = critical_outer_gain(v["kv"], 2.0 * v["kv"])
+            kc = critical_outer_gain(gains.kv, gains.kiv)
             return (
                 f"unstable cascade at kp = {v['kp']:g} 1/s, kv = {v['kv']:g}: the outer loop "
                 f"is too fast for this inner loop (stable only for kp < {kc:.1f}); its "

@@ -376,7 +376,9 @@ def concepts_panel(backend: str = "auto") -> Panel:
 
     def update(v, art):
         make, t_final = _CONCEPTS[v["example"]]
-        system = systems.get(v["example"]) or systems.setdefault(v["example"], make())
+        if v["example"] not in systems:
+            systems[v["example"]] = make()
+        system = systems[v["example"]]
         delta = v["delta"]
         X0 = _circle(delta, n, phase=2.5)
         tr = simulate_batch(system, X0, t_final, method="RK45", rtol=1e-6, atol=1e-10,
