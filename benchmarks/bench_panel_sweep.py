@@ -37,6 +37,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests" / "notebooks"))
 sys.path.insert(0, str(ROOT / "tests_browser"))
 
+from _verdict import ratio_verdict  # noqa: E402 - benchmarks/ is on sys.path
 from kernel import KernelNotebook  # noqa: E402
 from labdriver import PANELS_IN_KERNEL  # noqa: E402
 
@@ -231,18 +232,8 @@ def main(argv=None) -> int:
                 if ratio > 1:
                     misses.append(f"{label}: {text} > {target:.0f} ms")
         print(f"  ({path.name}: {time.perf_counter() - start:.0f} s incl. Run All)")
-    for p in problems:
-        print("PROBLEM:", p)
     print(f"load average at the end: {os.getloadavg()[0]:.2f}")
-    if problems:
-        print(f"OVER: {len(problems)} panel update(s) or notebook(s) not measured; "
-              f"worst measured {worst[1]}")  # fmt: skip
-        return 1
-    if misses:
-        print(f"OVER: {len(misses)} target(s) missed; worst {worst[1]} = {worst[0]:.1f}x target")
-        return 2
-    print(f"ok: every target met; closest {worst[1]} = {worst[0]:.2f}x target")
-    return 0
+    return ratio_verdict(problems, worst, len(misses))
 
 
 if __name__ == "__main__":

@@ -29,6 +29,7 @@ import time
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "tests_browser"))
 
+from _verdict import ratio_verdict  # noqa: E402 - benchmarks/ is on sys.path
 from labdriver import ROOT, LabServer, NotebookPage, chromium  # noqa: E402
 
 MEDIAN_RATIO = 1.3
@@ -142,7 +143,7 @@ def main(argv=None) -> int:
     if args.notebooks:
         names = [n for n in names if any(a in n for a in args.notebooks)]
     scales = [int(s) for s in args.scales.split(",")]
-    problems, table, worst = [], [], (0.0, "nothing measured")
+    problems, table, worst, missed = [], [], (0.0, "nothing measured"), 0
     print(f"browser latency: load average {os.getloadavg()[0]:.2f} at start, "
           f"{args.repeats} samples per panel")  # fmt: skip
     with LabServer() as lab, chromium() as browser:
@@ -179,23 +180,14 @@ def main(argv=None) -> int:
                         continue
                     for ratio, target, what in ((r_med, MEDIAN_RATIO, "median"),
                                                 (r_95, P95_RATIO, "p95")):  # fmt: skip
+                        missed += ratio > target
                         if ratio / target > worst[0]:
                             worst = (ratio / target, f"{label} x{scale} {what} {ratio:.2f}x "
                                      f"floor (target {target}x)")  # fmt: skip
     if args.json:
         pathlib.Path(args.json).write_text(json.dumps(table, indent=1))
-    for p in problems:
-        print("NOT MEASURED:", p)
     print(f"load average at the end: {os.getloadavg()[0]:.2f}")
-    if problems:
-        print(f"OVER: {len(problems)} notebook(s)/panel(s) not measured; worst measured: "
-              f"{worst[1]}")  # fmt: skip
-        return 1
-    if worst[0] > 1.0:
-        print(f"OVER: worst {worst[1]}")
-        return 2
-    print(f"ok: every panel within target; worst {worst[1]}")
-    return 0
+    return ratio_verdict(problems, worst, missed)
 
 
 if __name__ == "__main__":
