@@ -1,6 +1,6 @@
 # nlctrl: two commands do everything, each sets itself up first.
 #   make lab   - open JupyterLab on the course notebooks
-#   make test  - lint, unit tests, and every notebook executed in a real kernel
+#   make test  - lint, unit tests, and every notebook executed with nbval (pytest --nbval-lax)
 # Pick another interpreter with e.g. `make test PYTHON=python3.12`.
 # Both install the locked versions of requirements.txt (hashed, made by `make lock`), so
 # every student and CI get the same packages all semester.
@@ -16,9 +16,15 @@ NB     ?= notebooks
 # pytest -k for one notebook: "05_" from NB=05 or NB=notebooks/05_backstepping.ipynb
 # (a bare "00" would also pick every test id containing "100")
 NB_K    = $(firstword $(subst _, ,$(basename $(notdir $(NB)))))_
+# the notebook file(s) NB names: a path as it is, or NB=05 -> notebooks/05_*.ipynb
+NB_FILES = $(if $(wildcard $(NB)),$(NB),$(wildcard notebooks/$(NB_K)*.ipynb))
 PORT   ?= 8888
-# Notebook runs (tests/notebooks: Run All in a real kernel, then questions to that kernel):
-# two workers; every test of one notebook on one worker (conftest: one xdist group each).
+# Notebooks run under nbval, one test item per cell in one kernel (Run All); the course's
+# plugin (tests/notebooks/nbval_course.py) fails a cell that writes to stderr and runs a
+# notebook's questions module (tests/notebooks/test_<stem>.py) after its cells, in its kernel.
+# The kernel is this venv's Python, whatever kernels the machine has registered.
+NBVAL   ?= --nbval-lax --nbval-current-env --nbval-cell-timeout=300
+# two workers; every item of one notebook on one worker (the plugin: one xdist group each)
 NB_ARGS ?= -n 2 --dist loadgroup
 # JupyterLab refuses to run as root (containers, CI) unless told it may
 ROOT_FLAG := $(shell [ "$$(id -u)" = 0 ] && echo --allow-root)
@@ -28,8 +34,8 @@ ROOT_FLAG := $(shell [ "$$(id -u)" = 0 ] && echo --allow-root)
 
 help:
 	@echo "make lab    open JupyterLab on notebooks/ (sets up .venv first)"
-	@echo "make test   ruff, unit tests, every notebook (Run All in a kernel, then its tests)"
-	@echo "make test-notebook NB=notebooks/05_backstepping.ipynb   one notebook"
+	@echo "make test   ruff, unit tests, every notebook under nbval (each cell, then its tests)"
+	@echo "make test-notebook NB=05   one notebook: pytest --nbval-lax notebooks/05_*.ipynb"
 	@echo "make my-copy  copy the notebooks into my-work/ (never overwritten by updates)"
 	@echo "make html     execute the notebooks and build the book (Sphinx) in build/html/"
 	@echo "make test-site    the book in headless Chromium (offline): maths, links, search"
@@ -105,18 +111,21 @@ lint: $(STAMP)
 unit: $(STAMP)
 	"$(BIN)/pytest" -q -n 2 tests --ignore=tests/notebooks --doctest-modules nlctrl_helpers
 
+# every notebook (course and solutions) under nbval, with the notebooks' tests
 notebooks: $(STAMP)
-	"$(BIN)/pytest" -q $(NB_ARGS) tests/notebooks
+	"$(BIN)/pytest" -q $(NB_ARGS) $(NBVAL) notebooks tests/notebooks
 
+# one notebook and its tests: make test-notebook NB=05 (or NB=notebooks/05_backstepping.ipynb)
 test-notebook: $(STAMP)
-	"$(BIN)/pytest" -q tests/notebooks -k "$(basename $(notdir $(NB)))"
+	@[ -n "$(NB_FILES)" ] || { echo "No notebook matches NB=$(NB)"; exit 1; }
+	"$(BIN)/pytest" -q $(NBVAL) $(NB_FILES)
 
 # `make test` = lint, then unit tests, doctests and every notebook in ONE pytest session on
 # the two workers (what `make unit` and `make notebooks` run, without a second start-up):
-# xdist hands out the notebooks' groups first (the largest units) and fills the workers
-# with unit tests around them, so neither phase waits for the other's slowest part.
+# the plugin hands out the notebooks first (the largest units, heaviest first) and xdist
+# fills the workers with unit tests around them, so neither waits for the other's tail.
 test: lint
-	"$(BIN)/pytest" -q $(NB_ARGS) tests --doctest-modules nlctrl_helpers
+	"$(BIN)/pytest" -q $(NB_ARGS) $(NBVAL) tests notebooks --doctest-modules nlctrl_helpers
 
 # ---- the lock and the newest / oldest checks --------------------------------------------
 # uv resolves (pinned here, so a refresh does not depend on uv's release); pip installs.
@@ -134,9 +143,13 @@ $(UV):
 
 # One universal lock for every Python >= 3.10 and every OS: uv splits a package only where
 # a release drops a Python (then each Python minor gets one fixed set).
+# `make lock LOCK_UPGRADE=` adds what pyproject.toml gained and keeps every other pin.
+LOCK_UPGRADE ?= --upgrade
 lock: $(UV) | build/envs
+	@# uv keeps the pins of its output file where it can: start from the lock we have
+	@[ -f build/envs/lock.txt ] || cp requirements.txt build/envs/lock.txt
 	"$(UV)" pip compile pyproject.toml $(EXTRAS) --universal --python-version 3.10 \
-	  --generate-hashes --upgrade --custom-compile-command "make lock" --quiet \
+	  --generate-hashes $(LOCK_UPGRADE) --custom-compile-command "make lock" --quiet \
 	  -o build/envs/lock.txt
 	{ echo "# The course's lock: every package it installs, at one version (per Python minor,"; \
 	  echo "# where a release drops a Python), with hashes. make lab / make test, Binder"; \

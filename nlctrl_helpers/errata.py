@@ -259,21 +259,22 @@ def for_section(prefix: str) -> list[Erratum]:
     return [r for r in all_errata() if r.section == prefix or r.section.startswith(prefix + ".")]
 
 
-def show_erratum(erratum_id: str):
-    """Display the box of one row in a notebook: "Erratum" or "Beyond the notes" (returns the row).
+def show_erratum(erratum_id: str) -> None:
+    """Display the box of one row in a notebook: "Erratum" or "Beyond the notes".
+
+    It returns nothing, so a cell that ends with it shows the box once, with or without a
+    trailing ``;`` (which a kernel run without history, as nbval's, does not honour); the
+    row itself is :func:`get`'s.
 
     Examples
     --------
-    >>> show_erratum("4.6.1-nu").id  # outside a notebook: the text form
+    >>> show_erratum("4.6.1-nu")  # outside a notebook: the text form
     Erratum (notes 4.6.1, control law (4.33))
     What the notes say: ...
-    '4.6.1-nu'
     """
     from IPython.display import display
 
-    row = get(erratum_id)
-    display(row)
-    return row
+    display(get(erratum_id))
 
 
 def errata(kind: str = "erratum") -> list[Erratum]:

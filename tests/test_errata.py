@@ -181,5 +181,6 @@ def test_show_erratum_displays_the_callout_bundle(monkeypatch):
 
     shown = []
     monkeypatch.setattr(IPython.display, "display", lambda *objs, **kw: shown.extend(objs))
-    row = errata.show_erratum("4.6.3-claim")
+    assert errata.show_erratum("4.6.3-claim") is None  # a cell ending with it shows one box
+    row = errata.get("4.6.3-claim")
     assert shown == [row] and "nlctrl-beyond" in row._repr_mimebundle_()["text/markdown"]

@@ -61,3 +61,17 @@ def test_course_notebook_opens_with_a_title_and_names_its_notes_section(path):
     assert cells[0]["cell_type"] == "markdown" and first.startswith("# ")
     if path.name != "00_start_here.ipynb":
         assert NOTES_SECTION.search(first), "the first cell must name the notes section"
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
+def test_no_cell_relies_on_a_trailing_semicolon(path):
+    """nbval runs cells without history, where IPython's ``;`` does not silence the value.
+
+    A cell ending in ``ax.legend();`` shows no ``Legend`` repr in JupyterLab but shows one
+    under nbval, so the tests would not see what a student sees. End such a cell with
+    ``plt.show()`` (or with a call that returns None, as ``show_erratum``).
+    """
+    for i, cell in enumerate(load(path)["cells"]):
+        source = "".join(cell["source"]).rstrip()
+        if cell["cell_type"] == "code" and source.endswith(";"):
+            pytest.fail(f"cell {i} ends with ';': {source.splitlines()[-1]}")

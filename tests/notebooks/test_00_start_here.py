@@ -1,9 +1,10 @@
 """Notebook 00 (start here) in a real kernel: the oscillator panel and its "Try this" prompt."""
 
 import pytest
-from conftest import notebook_fixture
+from test_answers_hidden import no_answer_in_the_outputs_above_its_check
 
-nbk = notebook_fixture("notebooks/00_start_here.ipynb")
+# the outputs of this notebook's Run All (nbval's), searched for the answers of its exercises
+test_no_answer_in_the_outputs_above_its_check = no_answer_in_the_outputs_above_its_check
 
 
 @pytest.fixture

@@ -7,9 +7,11 @@ text and the behaviour cannot drift apart.
 """
 
 import pytest
-from conftest import notebook_fixture, prompt
+from kernel import prompt
+from test_answers_hidden import no_answer_in_the_outputs_above_its_check
 
-nbk = notebook_fixture("notebooks/01_beyond_nominal_design.ipynb")
+# the outputs of this notebook's Run All (nbval's), searched for the answers of its exercises
+test_no_answer_in_the_outputs_above_its_check = no_answer_in_the_outputs_above_its_check
 
 PANELS = {
     "disturbance": "disturbance_panel",

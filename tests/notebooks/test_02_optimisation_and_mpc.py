@@ -5,9 +5,11 @@ both are tested against what the panel does from its defaults.
 """
 
 import pytest
-from conftest import notebook_fixture, prompt
+from kernel import prompt
+from test_answers_hidden import no_answer_in_the_outputs_above_its_check
 
-nbk = notebook_fixture("notebooks/02_optimisation_and_mpc.ipynb")
+# the outputs of this notebook's Run All (nbval's), searched for the answers of its exercises
+test_no_answer_in_the_outputs_above_its_check = no_answer_in_the_outputs_above_its_check
 
 
 def markdown_with(nbk, phrase: str) -> str:

@@ -1,9 +1,11 @@
 """Notebook 03 run once in a kernel; its panels, prompts and exercise order checked there."""
 
 import pytest
-from conftest import notebook_fixture, prompt
+from kernel import prompt
+from test_answers_hidden import no_answer_in_the_outputs_above_its_check
 
-nbk = notebook_fixture("notebooks/03_adaptive_control.ipynb")
+# the outputs of this notebook's Run All (nbval's), searched for the answers of its exercises
+test_no_answer_in_the_outputs_above_its_check = no_answer_in_the_outputs_above_its_check
 
 PANELS = {
     "p_sched": "scheduling_panel",

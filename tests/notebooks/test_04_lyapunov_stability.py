@@ -7,9 +7,10 @@ agrees. The first test runs before any other sets a panel: the state after Run A
 
 import numpy as np
 import pytest
-from conftest import notebook_fixture
+from test_answers_hidden import no_answer_in_the_outputs_above_its_check
 
-nbk = notebook_fixture("notebooks/04_lyapunov_stability.ipynb")
+# the outputs of this notebook's Run All (nbval's), searched for the answers of its exercises
+test_no_answer_in_the_outputs_above_its_check = no_answer_in_the_outputs_above_its_check
 
 HARMONIC = "harmonic oscillator (stable, not attractive)"
 VINOGRAD = "Vinograd (attractive, NOT stable)"

@@ -8,9 +8,11 @@ import re
 
 import numpy as np
 import pytest
-from conftest import notebook_fixture
+from test_answers_hidden import no_answer_in_the_outputs_above_its_check
 
-nbk = notebook_fixture("notebooks/05_backstepping.ipynb")
+# the outputs of this notebook's Run All (nbval's), searched for the answers of its exercises
+test_no_answer_in_the_outputs_above_its_check = no_answer_in_the_outputs_above_its_check
+
 PANELS = ("panel", "limit_panel", "chain_panel")
 
 

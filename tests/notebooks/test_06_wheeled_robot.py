@@ -8,9 +8,11 @@ import math
 import re
 
 import pytest
-from conftest import assert_answers_not_before, notebook_fixture
+from kernel import assert_answers_not_before
+from test_answers_hidden import no_answer_in_the_outputs_above_its_check
 
-nbk = notebook_fixture("notebooks/06_wheeled_robot.ipynb")
+# the outputs of this notebook's Run All (nbval's), searched for the answers of its exercises
+test_no_answer_in_the_outputs_above_its_check = no_answer_in_the_outputs_above_its_check
 
 STEERING_DEFAULTS = {"x0": -2.0, "y0": 1.0, "theta0_deg": 0.0, "gamma": 1.0, "k": 1.0, "h": 1.0}
 NOISE_DEFAULTS = {"v_max": 1.0, "w_max": 1.0, "sigma": 0.0, "r_park": 0.0, "limits": "scale"}

@@ -7,9 +7,11 @@ check that what the prompt predicts happens, and that the status line agrees.
 import math
 
 import pytest
-from conftest import assert_answers_not_before, notebook_fixture
+from kernel import assert_answers_not_before
+from test_answers_hidden import no_answer_in_the_outputs_above_its_check
 
-nbk = notebook_fixture("notebooks/07_visual_servoing.ipynb")
+# the outputs of this notebook's Run All (nbval's), searched for the answers of its exercises
+test_no_answer_in_the_outputs_above_its_check = no_answer_in_the_outputs_above_its_check
 
 DEFAULTS = {
     "g_panel": {"gamma": 0.5, "n_points": 4.0},

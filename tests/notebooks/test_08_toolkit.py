@@ -1,9 +1,5 @@
 """Notebook 08 (the toolkit), run once; its panel is driven here, never by a notebook cell."""
 
-from conftest import notebook_fixture
-
-nbk = notebook_fixture("notebooks/08_toolkit.ipynb")
-
 
 def test_the_friction_panel_opens_at_its_default_and_redraws(nbk):
     assert nbk.value("panel.ok") and nbk.value("panel.values['b']") == 0.5

@@ -7,7 +7,8 @@ expected answer is listed in the printed forms its checker accepts
 a number to 2, 3 and 4 significant figures, a matrix, a reference function's ``return``
 expression, the text of a correct option), and none of these forms may occur in the
 Markdown, the code or (after Run All in a real kernel) the outputs of any cell above
-that check cell.
+that check cell (the outputs: see
+:func:`no_answer_in_the_outputs_above_its_check`, which each notebook's module runs).
 
 How forms are matched:
 
@@ -37,7 +38,7 @@ import re
 import textwrap
 
 import pytest
-from kernel import ROOT, after_run_all, outputs_text
+from kernel import ROOT
 
 from nlctrl_helpers.grading.checks import AnswerCheck, expected_forms
 
@@ -208,9 +209,23 @@ def test_no_answer_in_the_markdown_or_code_above_its_check(notebook):
     assert not found, f"{path.name}:\n" + "\n".join(found)
 
 
-def test_no_answer_in_the_outputs_above_its_check(notebook):
-    # the outputs of the Run All that the notebook's own test module did (same worker)
-    path, nb, folder = notebook
-    ran = after_run_all(path)
-    found = give_aways(ran, folder, outputs=lambda index: outputs_text(ran, index))
-    assert not found, f"{path.name}:\n" + "\n".join(found)
+def no_answer_in_the_outputs_above_its_check(nbk):
+    """The test each notebook's module imports as ``test_no_answer_in_the_outputs_...``.
+
+    It reads the outputs of the Run All that nbval did (``nbk.nb``), in the notebook's own
+    kernel session, so the notebook is not run a second time for it.
+    """
+    folder = course_folder(nbk.nb)
+    found = give_aways(nbk.nb, folder, outputs=nbk.outputs_text)
+    assert not found, f"{nbk.name}:\n" + "\n".join(found)
+
+
+def test_every_notebook_module_searches_its_outputs(notebook):
+    """Each notebook's questions module runs the outputs check (it needs that kernel)."""
+    path, _, _ = notebook
+    module = ROOT / "tests" / "notebooks" / f"test_{path.stem}.py"
+    assert module.is_file(), f"{path.name} has no questions module {module.name}"
+    assert (
+        "test_no_answer_in_the_outputs_above_its_check = no_answer_in_the_outputs_above_its_check"
+        in module.read_text(encoding="utf-8")
+    ), f"{module.name} does not run no_answer_in_the_outputs_above_its_check"
