@@ -1,7 +1,10 @@
 """MPC solve time per step as the horizon and the state dimension grow (notes 2.2, "key downside").
 
 Run:  .venv/bin/python benchmarks/bench_mpc.py [--horizons 10 20 40 80 160]
-                                              [--masses 1 4 16 32] [--steps 6]
+                                              [--masses 1 4 16 32] [--steps 6] [--cold]
+
+``--cold`` starts every solve from zero instead of the shifted previous plan: compare its
+iterations column with a warm run's to see what warm starting saves (notebook 02 points here).
 
 Plant: a chain of N masses with cubic springs (2N states, one input, Euler, dt = 0.05 s),
 every mass displaced by 0.5 m; Q = I, R = 0.1, |u| <= 1. Each cell is a short MPC run
@@ -39,10 +42,14 @@ def main() -> int:
     parser.add_argument("--horizons", type=int, nargs="+", default=[10, 20, 40, 80, 160])
     parser.add_argument("--masses", type=int, nargs="+", default=[1, 4, 16, 32])
     parser.add_argument("--steps", type=int, default=6)
+    parser.add_argument("--cold", action="store_true", help="no warm start: every solve from zero")
     args = parser.parse_args()
     print(f"python {platform.python_version()} on {platform.machine()}, {os.cpu_count()} cores")
     start = time.perf_counter()
-    rows = solve_time_study(args.horizons, args.masses, n_steps=args.steps)
+    print("cold starts (every solve from zero)" if args.cold else "warm starts")
+    rows = solve_time_study(
+        args.horizons, args.masses, n_steps=args.steps, warm_start=not args.cold
+    )
     print(
         f"{'T':>4} {'states':>6} {'decisions':>9} {'median ms':>10} {'max ms':>9} "
         f"{'iterations':>10} {'fits 50 ms':>10}  status"

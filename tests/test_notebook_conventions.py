@@ -75,3 +75,33 @@ def test_no_cell_relies_on_a_trailing_semicolon(path):
         source = "".join(cell["source"]).rstrip()
         if cell["cell_type"] == "code" and source.endswith(";"):
             pytest.fail(f"cell {i} ends with ';': {source.splitlines()[-1]}")
+
+
+#: prose about the machine a notebook ran on, which no reader can check
+MACHINE_PROSE = re.compile(
+    r"development machine|on some CPUs|on this machine|finishes in (?:a few|\d+) seconds"
+    r"|\((?:it takes |about )?(?:a few|ten|\d+) seconds\)|\btook about\b"
+    r"|\d+(?:\.\d+)? ?ms per (?:solve|step|update)",
+    re.IGNORECASE,
+)
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
+def test_no_prose_about_the_machine(path):
+    """Timings and machine talk belong in benchmarks/ (its README), not in the course."""
+    for i, cell in enumerate(load(path)["cells"]):
+        found = MACHINE_PROSE.search("".join(cell["source"]))
+        assert found is None, f"cell {i}: {found.group()!r}"
+
+
+def test_machine_prose_pattern_finds_what_it_should():
+    for text in (
+        "On the (busy) 2-core development machine",
+        "converges on some CPUs and stops on others",
+        "*Run All* (about ten seconds)",
+        "took about 85 ms per solve",
+        "median solve 1.1 ms per step",
+    ):
+        assert MACHINE_PROSE.search(text), text
+    for text in ("After how many seconds does xi reach 10?", "the 50 ms sampling period"):
+        assert not MACHINE_PROSE.search(text), text

@@ -197,9 +197,9 @@ class Trajectory:
     def __repr__(self) -> str:
         shape = "x".join(map(str, self.x.shape))
         extra = f", t_escape={self.t_escape:.4g}" if isinstance(self.t_escape, float) else ""
-        return (
-            f"<Trajectory {self.status}{extra}: states {list(self.state_names)}, x {shape}, "
-            f"{self.nsteps} steps, {1e3 * self.wall_time:.1f} ms>"
+        # no step count or wall time: they are the machine's (``nsteps``, ``wall_time``)
+        return f"<Trajectory {self.status}{extra}: states {list(self.state_names)}, x {shape}, " + (
+            f"t {self.t[0]:.4g} to {self.t[-1]:.4g}>" if self.t.size else "no times>"
         )
 
 

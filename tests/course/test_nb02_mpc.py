@@ -164,3 +164,20 @@ def test_solve_time_study_rows():
     assert all(r["max_ms"] >= r["median_ms"] > 0 for r in rows)
     with pytest.raises(ValueError, match="at least one value"):
         solve_time_study([], [1])
+
+
+def test_solve_time_study_forwards_the_warm_start_choice(monkeypatch):
+    from nlctrl_helpers.course.nb02_optimisation_mpc import mpc
+
+    seen = []
+    real = mpc.run_mpc
+
+    def spy(*args, warm_start=True, **kwargs):
+        seen.append(warm_start)
+        return real(*args, warm_start=warm_start, **kwargs)
+
+    monkeypatch.setattr(mpc, "run_mpc", spy)
+    rows = solve_time_study([3], [1], n_steps=2, warm_start=False)
+    assert seen == [False] and rows[0]["all_ok"]
+    solve_time_study([3], [1], n_steps=2)
+    assert seen == [False, True]

@@ -20,6 +20,7 @@ def test_optimal_control_panel_resolves_and_respects_the_bound(oc_panel):
     assert np.isclose(np.max(np.abs(u)), 2.0)  # the bound is active from 0.4 rad
     assert not np.array_equal(before, u)
     assert "J* =" in oc_panel.status and "KKT residual" in oc_panel.status
+    assert "iteration" not in oc_panel.status  # a count the scipy release and CPU decide
     assert list(oc_panel.artists["u_high"].get_ydata()) == [2.0, 2.0]
 
 
@@ -47,6 +48,10 @@ def test_mpc_panel_runs_only_on_the_button_and_reports_stability():
         assert np.max(np.abs(panel.artists["theta"].get_ydata()[-5:])) < 1e-2
         u = panel.artists["u"].get_ydata()
         assert np.max(np.abs(u)) <= 5.0 + 1e-9
+        # the status says what was measured: the cost and the peak input, not a solve time
+        peak = float(panel.status.split("peak |u| ")[1].split()[0])
+        assert peak == pytest.approx(np.max(np.abs(u)), rel=0.05) and "(limit 5)" in panel.status
+        assert "closed-loop cost" in panel.status and " ms" not in panel.status
         # the saturated LQR reference is drawn too
         assert len(panel.artists["theta_lqr"].get_ydata()) == 41
     finally:

@@ -14,6 +14,11 @@ this plugin, which adds what the course asks of a notebook run:
   so no assert cell stands in front of the student and the notebook runs once. Those
   modules are collected only this way: ``pytest --nbval-lax notebooks/05_backstepping.ipynb``
   (or ``make test-notebook NB=05``) runs notebook 05 and then its tests.
+* **Nothing on the page depends on the machine.** Right after the cells, one more item per
+  notebook, ``nothing on the page depends on the machine``, fails when an output or the
+  status line of an object the notebook built (a panel's) shows a duration, a CPU or load
+  figure, an iteration or thread count (:data:`MACHINE`): a reader could not reproduce it,
+  and a test reading it would pass or fail by chance.
 * **One notebook, one worker.** Under pytest-xdist (``make test`` runs ``-n 2 --dist
   loadgroup``), every item of one notebook (its cells and its tests) is put in one xdist
   group, so they run in order on one worker; the notebooks go first, the longest first,
@@ -25,10 +30,38 @@ from __future__ import annotations
 import copy
 import json
 import pathlib
+import re
 
 import pytest
 from kernel import KernelSession, problem
 from nbval.plugin import IPyNbCell, IPyNbFile
+
+#: What the machine decides, as it would show in an output or a status line: a duration in
+#: ms/us/ns, wall-clock or CPU time, a load, a count of iterations, evaluations or threads.
+MACHINE = re.compile(
+    r"(?<![\w.])\d+(?:\.\d+)?\s*(?-i:ms|µs|us|ns)\b"
+    r"|\b(?:wall[- ]?(?:clock|time)|cpu[- ]time|elapsed|load average)\b"
+    r"|\b(?:took|takes) (?:about )?\d"
+    r"|\b\d+\s+(?:iterations?|it|function evaluations|threads?)\b",
+    re.IGNORECASE,
+)
+
+#: Kernel code: ``{name: status}`` of every object of the toolkit with a text ``status``
+#: (an object whose ``status`` raises is skipped: that is its own tests' business).
+STATUSES = """
+def _nlctrl_statuses():
+    found = {}
+    for name, value in list(globals().items()):
+        if name.startswith("_") or not str(type(value).__module__).startswith("nlctrl_helpers"):
+            continue
+        try:
+            status = value.status
+        except Exception:
+            continue
+        if isinstance(status, str):
+            found[name] = status
+    return found
+"""
 
 
 def questions_module(root: pathlib.Path, notebook: pathlib.Path) -> pathlib.Path | None:
@@ -51,6 +84,8 @@ class CourseNotebook(IPyNbFile):
 
     def collect(self):
         yield from super().collect()
+        # before the questions, which drive the panels: this reads the page Run All left
+        yield PageCheck.from_parent(self, name="nothing on the page depends on the machine")
         module = questions_module(self.config.rootpath, self.path)
         if module is not None:
             yield pytest.Module.from_parent(self, path=module)
@@ -86,6 +121,43 @@ class CourseNotebook(IPyNbFile):
         if self.kernel is None or not self.kernel.is_alive():
             return f"{name}: the kernel is not running after its last cell"
         return KernelSession(self.kernel.kc, ran, name=name)
+
+
+class PageCheck(pytest.Item):
+    """After Run All: no output, no status line shows what the machine decides (:data:`MACHINE`)."""
+
+    def runtest(self):
+        session = self.parent.after_run_all()
+        found = []
+        for index, cell in enumerate(session.nb.cells):
+            if cell.cell_type == "code":
+                text = session.outputs_text(index)
+                found += [
+                    f"the output of cell {index}: {m.group()!r}" for m in MACHINE.finditer(text)
+                ]
+        session.run(STATUSES)
+        try:
+            statuses = session.value("_nlctrl_statuses()")
+        finally:
+            session.run("del _nlctrl_statuses")
+        for name, status in statuses.items():
+            if MACHINE.search(status):
+                found.append(f"the status of {name}: {status!r}")
+        if found:
+            raise AssertionError(
+                f"{session.name} shows what the machine decides (timings belong in benchmarks/):\n"
+                + "\n".join(found)
+            )
+
+    def repr_failure(self, excinfo):
+        return (
+            str(excinfo.value)
+            if excinfo.errisinstance(AssertionError)
+            else super().repr_failure(excinfo)
+        )
+
+    def reportinfo(self):
+        return self.path, None, f"{self.path.name}::{self.name}"
 
 
 @pytest.hookimpl(wrapper=True)
@@ -129,6 +201,11 @@ def _notebook_weight(root: pathlib.Path, path: pathlib.Path) -> int:
     code = sum(len("".join(c["source"])) for c in nb["cells"] if c["cell_type"] == "code")
     module = questions_module(root, path)
     return code + (len(module.read_text(encoding="utf-8")) if module else 0)
+
+
+def pytest_configure(config):
+    # the plugin marks notebooks' items whether or not xdist runs (-p no:xdist)
+    config.addinivalue_line("markers", "xdist_group(name): run on one xdist worker, in order")
 
 
 def pytest_collection_modifyitems(config, items):

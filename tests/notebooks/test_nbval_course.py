@@ -1,15 +1,18 @@
 """The course's nbval plugin, end to end: a small course run as ``make test`` runs the real one.
 
-One pytest run (a subprocess, two xdist workers) over a tree laid out like the repository:
-``notebooks/`` with three small notebooks, ``tests/notebooks/`` with the plugin's files and
-two questions modules. What it shows:
+One pytest run (a subprocess) over a tree laid out like the repository: ``notebooks/`` with two
+small notebooks, ``tests/notebooks/`` with the plugin's files and two questions modules. It
+shows that:
 
-* a cell that writes to stderr fails (nbval alone passes it), and so does one that raises;
-* a questions module runs after its notebook's cells, in the same kernel (it reads a variable
-  a cell set), and is not collected a second time on its own;
-* every item of one notebook runs on one worker, in order (with cells scattered over two
-  workers, the questions would not find the kernel's variables);
-* when a cell fails, the questions of that notebook error, naming the cell.
+* a cell that raises fails, and so does one that writes to stderr (nbval alone passes it);
+* a questions module runs after its notebook's cells, in the same kernel (it reads what the
+  cells built, in order) and is not collected a second time on its own;
+* when a cell fails, the questions of that notebook error, naming the cell;
+* the page check fails a notebook whose output shows a timing, and passes one that shows none.
+
+That every item of one notebook runs on one xdist worker is shown by ``make test`` itself:
+with the cells scattered over two workers, each worker would start a kernel of its own and
+the cells after the first would fail on names their kernel never saw.
 """
 
 import pathlib
@@ -22,15 +25,12 @@ import nbformat
 
 HERE = pathlib.Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
+PAGE_CHECK = "nothing on the page depends on the machine"
 
 
 def _notebook(path: pathlib.Path, *sources: str) -> None:
     nb = nbformat.v4.new_notebook()
-    nb.metadata["kernelspec"] = {
-        "name": "python3",
-        "display_name": "Python 3",
-        "language": "python",
-    }
+    nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3"}
     nb.cells = [nbformat.v4.new_markdown_cell("# a course notebook")]
     nb.cells += [nbformat.v4.new_code_cell(s) for s in sources]
     nbformat.write(nb, path)
@@ -39,7 +39,7 @@ def _notebook(path: pathlib.Path, *sources: str) -> None:
 GOOD_QUESTIONS = """
 def test_reads_what_the_cells_built(nbk):
     assert nbk.value("x") == 42
-    assert nbk.value("sorted(seen)") == [0, 1, 2]  # the cells ran in order, in this kernel
+    assert nbk.value("seen") == [0, 1, 2]  # the cells ran in order, in this kernel
 
 
 def test_drives_the_kernel_and_sees_the_outputs(nbk):
@@ -53,8 +53,12 @@ def test_never_gets_a_kernel(nbk):
     raise AssertionError("unreachable: the fixture fails first")
 """
 
+#: ``notebooks/good.ipynb::Cell 0 PASSED`` in verbose output (a cell is named by nbval's
+#: location, ``notebooks/good::ipynb::Cell 0``)
+RESULT = re.compile(r"^((?:notebooks|tests)/\S+?::.*?) (PASSED|FAILED|ERROR)\b", re.M)
 
-def test_plugin_runs_cells_then_questions_on_one_worker(tmp_path):
+
+def test_plugin_runs_cells_then_questions_and_checks_the_page(tmp_path):
     (tmp_path / "pyproject.toml").write_text("[tool.pytest.ini_options]\n")
     shutil.copy(ROOT / "conftest.py", tmp_path / "conftest.py")
     tests = tmp_path / "tests" / "notebooks"
@@ -71,60 +75,49 @@ def test_plugin_runs_cells_then_questions_on_one_worker(tmp_path):
         "seen.append(1)\nprint('hello')",
         "seen.append(2)\nx = 42",
     )
-    _notebook(notebooks / "broken.ipynb", "y = 1", "1 / 0", "y = 2")
-    _notebook(notebooks / "warns.ipynb", "import sys\nprint('careful', file=sys.stderr)", "z = 3")
+    _notebook(
+        notebooks / "broken.ipynb",
+        "y = 1",
+        "1 / 0",
+        "import sys\nprint('careful', file=sys.stderr)",
+    )
+    _notebook(
+        notebooks / "timed.ipynb",
+        "print('solved in 3.2 ms')",
+        # a toolkit object (a panel, say) whose status line shows a timing
+        "class Probe:\n    status = 'stabilised; median solve 1.1 ms per step'\n\n\n"
+        "Probe.__module__ = 'nlctrl_helpers.demo'\nprobe = Probe()",
+    )
     proc = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "pytest",
-            "-p",
-            "no:cacheprovider",
-            "-v",
-            "-n",
-            "2",
-            "--dist",
-            "loadgroup",
-            "--nbval-lax",
-            "--nbval-current-env",
-            "tests",
-            "notebooks",
-        ],
+        [sys.executable, "-m", "pytest", "-p", "no:cacheprovider", "-p", "no:xdist", "-v"]
+        + ["--nbval-lax", "--nbval-current-env", "tests", "notebooks"],
         cwd=tmp_path,
         capture_output=True,
         text=True,
         timeout=300,
     )
     out = proc.stdout + proc.stderr
-    # (verbose lines name a cell by nbval's location, "notebooks/good::ipynb::Cell 0")
     ran = {
-        nodeid.replace("::ipynb::", ".ipynb::"): (worker, outcome)
-        for worker, outcome, nodeid in RESULT.findall(proc.stdout)
+        nodeid.replace("::ipynb::", ".ipynb::"): outcome
+        for nodeid, outcome in RESULT.findall(proc.stdout)
     }
-    assert {nodeid: outcome for nodeid, (_, outcome) in ran.items()} == {
+    assert ran == {
         "notebooks/broken.ipynb::Cell 0": "PASSED",
         "notebooks/broken.ipynb::Cell 1": "FAILED",  # raised
-        "notebooks/broken.ipynb::Cell 2": "PASSED",
+        "notebooks/broken.ipynb::Cell 2": "FAILED",  # wrote to stderr
+        f"notebooks/broken.ipynb::{PAGE_CHECK}": "FAILED",  # no state after Run All to read
+        "tests/notebooks/test_broken.py::test_never_gets_a_kernel": "ERROR",
         "notebooks/good.ipynb::Cell 0": "PASSED",
         "notebooks/good.ipynb::Cell 1": "PASSED",
         "notebooks/good.ipynb::Cell 2": "PASSED",
-        "notebooks/warns.ipynb::Cell 0": "FAILED",  # wrote to stderr
-        "notebooks/warns.ipynb::Cell 1": "PASSED",
+        f"notebooks/good.ipynb::{PAGE_CHECK}": "PASSED",
         "tests/notebooks/test_good.py::test_reads_what_the_cells_built": "PASSED",
         "tests/notebooks/test_good.py::test_drives_the_kernel_and_sees_the_outputs": "PASSED",
-        "tests/notebooks/test_broken.py::test_never_gets_a_kernel": "ERROR",
+        "notebooks/timed.ipynb::Cell 0": "PASSED",
+        "notebooks/timed.ipynb::Cell 1": "PASSED",
+        f"notebooks/timed.ipynb::{PAGE_CHECK}": "FAILED",
     }, out
-    for stem in ("good", "broken", "warns"):
-        workers = {
-            w
-            for nodeid, (w, _) in ran.items()
-            if f"/{stem}." in nodeid or f"test_{stem}.py" in nodeid
-        }
-        assert len(workers) == 1, (stem, workers)
+    assert "the output of cell 1: '3.2 ms'" in out and "the status of probe: 'stabilised;" in out
     assert "Cell wrote to stderr" in out and "careful" in out
     assert "broken.ipynb cell 1 raised:" in out and "ZeroDivisionError" in out
     assert proc.returncode == 1, out
-
-
-#: ``[gw0] PASSED notebooks/good.ipynb::Cell 0`` in pytest-xdist's verbose output
-RESULT = re.compile(r"^\[(gw\d+)\] \[\s*\d+%\] (PASSED|FAILED|ERROR) (\S+(?: \d+)?)\s*$", re.M)

@@ -100,10 +100,10 @@ class MPCResult:
         return self.status == "ok"
 
     def __repr__(self) -> str:
+        # no solve times or iteration counts: they are the machine's (see ``solve_time``)
         return (
             f"<MPCResult {self.status}: {self.u.shape[1]} steps, cost {self.cost:.4g}, "
-            f"violation {self.max_violation:.2g}, median solve "
-            f"{1e3 * float(np.median(self.solve_time)) if self.solve_time.size else 0:.1f} ms>"
+            f"violation {self.max_violation:.2g}>"
         )
 
 
@@ -300,6 +300,7 @@ def solve_time_study(
     n_steps: int = 5,
     R: float = 0.1,
     u_max: float = 1.0,
+    warm_start: bool = True,
     progress: Callable[[float], None] | None = None,
 ) -> list[dict]:
     """Median MPC solve time per step as the horizon and the state dimension grow.
@@ -321,6 +322,8 @@ def solve_time_study(
         Input weight.
     u_max : float, optional
         Input bound.
+    warm_start : bool, optional
+        Start each solve from the shifted previous plan (the default), or from zero.
     progress : callable, optional
         ``progress(fraction)`` after each run.
 
@@ -348,7 +351,7 @@ def solve_time_study(
         x0 = np.r_[np.full(N, 0.5), np.zeros(N)]
         for T in horizons:
             prob = FiniteHorizonProblem(chain, T, Q=1.0, R=R, u_bounds=(-u_max, u_max))
-            res = run_mpc(prob, x0, n_steps)
+            res = run_mpc(prob, x0, n_steps, warm_start=warm_start)
             rows.append(
                 {
                     "horizon": int(T),

@@ -135,10 +135,7 @@ def optimal_control_panel(x0=(0.4, 0.0), *, q_omega: float = 1.0, backend: str =
         art["u"].set_data(t, np.r_[res.u[0], res.u[0, -1]])
         art["u_high"].set_data([t[0], t[-1]], [u_max, u_max])
         art["u_low"].set_data([t[0], t[-1]], [-u_max, -u_max])
-        return (
-            f"J* = {res.cost:.4g}, {res.nit} iterations; "
-            f"KKT residual {report.kkt_residual:.0e}{uncertified}"
-        )
+        return f"J* = {res.cost:.4g}; KKT residual {report.kkt_residual:.0e}{uncertified}"
 
     return panel_from(
         _SLIDERS,
@@ -231,9 +228,10 @@ def mpc_panel(x0=(0.4, 0.0), n_steps: int = 50, *, q_omega: float = 1.0, backend
         art["u_low"].set_data([t[0], t[-1]], [-u_max, -u_max])
         end = float(np.abs(res.x[:, -1]).max())
         verdict = "stabilised" if end < 1e-2 else "NOT stabilised"
+        peak = float(np.abs(res.u).max())
         return (
-            f"{verdict}: max |x| at the end {end:.2g}; median solve "
-            f"{1e3 * float(np.median(res.solve_time)):.1f} ms per step"
+            f"{verdict}: max |x| at the end {end:.2g}; closed-loop cost {res.cost:.3g}; "
+            f"peak |u| {peak:.2g} (limit {u_max:g})"
         )
 
     return panel_from(

@@ -144,9 +144,10 @@ class OptimalControlResult:
         return self.status == "ok"
 
     def __repr__(self) -> str:
+        # no wall time or iteration count: they are the machine's (``wall_time``, ``nit``)
         return (
             f"<OptimalControlResult {self.status}: J={self.cost:.6g}, T={self.u.shape[1]}, "
-            f"violation={self.max_violation:.2g}, {self.nit} it, {1e3 * self.wall_time:.1f} ms>"
+            f"violation={self.max_violation:.2g}>"
         )
 
 

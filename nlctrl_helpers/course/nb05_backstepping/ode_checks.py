@@ -160,7 +160,7 @@ class SolverComparison:
     >>> c.get("RK45").nfev
     100
     >>> c.to_markdown().splitlines()[0]
-    '| method | rtol | atol | status | RHS evaluations | steps | max error | wall time [ms] |'
+    '| method | rtol | atol | status | max error |'
     """
 
     runs: tuple
@@ -173,16 +173,16 @@ class SolverComparison:
         raise ValueError(f"no run of method {method!r} at rtol={rtol}")
 
     def to_markdown(self) -> str:
-        """Return the comparison as a Markdown table."""
-        lines = [
-            "| method | rtol | atol | status | RHS evaluations | steps | max error "
-            "| wall time [ms] |",
-            "|---|---|---|---|---|---|---|---|",
-        ]
+        """Return the comparison as a Markdown table: what each run got right, not its cost.
+
+        The cost columns are left out: a wall time is the machine's, and evaluation and step
+        counts follow each release's step-size control (they stay in the runs: ``nfev``,
+        ``nsteps``, ``wall_time``).
+        """
+        lines = ["| method | rtol | atol | status | max error |", "|---|---|---|---|---|"]
         for r in self.runs:
             lines.append(
-                f"| {r.method} | {r.rtol:.0e} | {r.atol:.0e} | {r.status} | {r.nfev} | "
-                f"{r.nsteps} | {r.max_error:.2e} | {1e3 * r.wall_time:.0f} |"
+                f"| {r.method} | {r.rtol:.0e} | {r.atol:.0e} | {r.status} | {r.max_error:.2e} |"
             )
         return "\n".join(lines)
 
