@@ -164,7 +164,19 @@ class PageCheck(pytest.Item):
 def pytest_collect_file(file_path, parent):
     """nbval's collector becomes a :class:`CourseNotebook`; questions modules stay out."""
     collected = yield
-    if is_questions_module(parent.config.rootpath, file_path):
+    config = parent.config
+    if is_questions_module(config.rootpath, file_path):
+        named = {
+            (config.invocation_params.dir / arg.split("::")[0]).resolve()
+            for arg in config.invocation_params.args
+            if not arg.startswith("-")
+        }
+        if file_path.resolve() in named:
+            notebook = f"notebooks/{file_path.stem.removeprefix('test_')}.ipynb"
+            raise pytest.UsageError(
+                f"{file_path.name} asks the kernel of {notebook} after its last cell; run the "
+                f"notebook and then it: pytest --nbval-lax {notebook}"
+            )
         return []  # collected as a child of its notebook (module docstring)
     return [
         CourseNotebook.from_parent(parent, path=file_path) if type(c) is IPyNbFile else c
