@@ -601,7 +601,8 @@ class Panel:
         self.last_timing = {"update": computed - start, "draw": end - computed, "full": full}
         self._good_values = dict(values)
         note = result if isinstance(result, str) and result else "ok"
-        self._set_status("info" if note != "ok" else "ok", note, f"{1e3 * (end - start):.0f} ms")
+        # no update time on the page: it is the machine's (``last_timing`` keeps it)
+        self._set_status("info" if note != "ok" else "ok", note)
 
     def _recover(self, snap, limits, redraw: bool) -> None:
         try:

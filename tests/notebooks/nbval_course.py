@@ -46,20 +46,25 @@ MACHINE = re.compile(
     re.IGNORECASE,
 )
 
-#: Kernel code: ``{name: status}`` of every object of the toolkit with a text ``status``
-#: (an object whose ``status`` raises is skipped: that is its own tests' business).
+#: Kernel code: ``{name: text}`` of every object of the toolkit with a text ``status``, and
+#: the HTML its status line shows in the page (a panel's ``status_line``), if it has one (an
+#: object whose ``status`` raises is skipped: that is its own tests' business).
 STATUSES = """
 def _nlctrl_statuses():
     found = {}
     for name, value in list(globals().items()):
         if name.startswith("_") or not str(type(value).__module__).startswith("nlctrl_helpers"):
             continue
-        try:
-            status = value.status
-        except Exception:
-            continue
-        if isinstance(status, str):
-            found[name] = status
+        texts = []
+        for read in (lambda: value.status, lambda: value.status_line.value):
+            try:
+                text = read()  # the status, then what the page shows of it (HTML)
+            except Exception:
+                continue
+            if isinstance(text, str):
+                texts.append(text)
+        if texts:
+            found[name] = "\\n".join(texts)
     return found
 """
 

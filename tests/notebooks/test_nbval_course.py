@@ -87,6 +87,10 @@ def test_plugin_runs_cells_then_questions_and_checks_the_page(tmp_path):
         # a toolkit object (a panel, say) whose status line shows a timing
         "class Probe:\n    status = 'stabilised; median solve 1.1 ms per step'\n\n\n"
         "Probe.__module__ = 'nlctrl_helpers.demo'\nprobe = Probe()",
+        # a panel-like object whose status is clean but whose status line adds a timing
+        "class Line:\n    value = '<span>ok</span> <span>64 ms</span>'\n\n\n"
+        "class Shown:\n    status = 'ok'\n    status_line = Line()\n\n\n"
+        "Shown.__module__ = 'nlctrl_helpers.demo'\nshown = Shown()",
     )
     proc = subprocess.run(
         [sys.executable, "-m", "pytest", "-p", "no:cacheprovider", "-p", "no:xdist", "-v"]
@@ -115,9 +119,11 @@ def test_plugin_runs_cells_then_questions_and_checks_the_page(tmp_path):
         "tests/notebooks/test_good.py::test_drives_the_kernel_and_sees_the_outputs": "PASSED",
         "notebooks/timed.ipynb::Cell 0": "PASSED",
         "notebooks/timed.ipynb::Cell 1": "PASSED",
+        "notebooks/timed.ipynb::Cell 2": "PASSED",
         f"notebooks/timed.ipynb::{PAGE_CHECK}": "FAILED",
     }, out
     assert "the output of cell 1: '3.2 ms'" in out and "the status of probe: 'stabilised;" in out
+    assert "the status of shown: 'ok\\n<span>ok</span> <span>64 ms</span>'" in out
     assert "Cell wrote to stderr" in out and "careful" in out
     assert "broken.ipynb cell 1 raised:" in out and "ZeroDivisionError" in out
     assert proc.returncode == 1, out
