@@ -10,8 +10,8 @@ import re
 import urllib.parse
 
 import pytest
-from conftest import SITE
 
+from conftest import SITE
 from nlctrl_helpers.tools.publish import NOTES_ORDER, launch_links
 
 PAGES = [f"{stem}.html" for stem, _ in NOTES_ORDER]
