@@ -206,6 +206,9 @@ def _ipympl(view: str, d: dict):
 
 # bqplot and bqplot-gl ---------------------------------------------------------------------
 def _bqplot(view: str, d: dict, gl: bool):
+    """bqplot's idiom for many lines is one ``Lines`` with 2-D ``x``/``y``; bqplot-gl's
+    ``LinesGL`` draws nothing for 2-D data (its geometry gets NaN positions, seen in the
+    page), so there each line is its own ``LinesGL`` mark."""
     import bqplot as bq
     import ipywidgets as W
 
@@ -220,13 +223,42 @@ def _bqplot(view: str, d: dict, gl: bool):
     sc = {"x": sx, "y": sy}
     axes = [bq.Axis(scale=sx, label=xl), bq.Axis(scale=sy, orientation="vertical", label=yl)]
     extra = {}
+    colors = ["#1f77b4", "#ff7f0e", "#2ca02c"]
+
+    def multi(x, y, color=None, labels=None, **kw):
+        """Lines for rows of ``y`` (``x`` 1-D shared, or 2-D like ``y``)."""
+        if not gl:
+            kw.update(colors=[color] if color else colors)
+            if labels:
+                kw.update(labels=list(labels), display_legend=True)
+            return [Lines(x=x, y=y, scales=sc, **kw)]
+        marks = []
+        for i in range(y.shape[0]):
+            each = dict(kw, colors=[color or colors[i % 3]])
+            if labels:
+                each.update(labels=[labels[i]], display_legend=True)
+            marks.append(Lines(x=x if x.ndim == 1 else x[i], y=y[i], scales=sc, **each))
+        return marks
+
+    def set_multi(marks, x, y):
+        if not gl:
+            with marks[0].hold_sync():
+                if x is not None:
+                    marks[0].x = x
+                marks[0].y = y
+            return
+        for i, m in enumerate(marks):
+            with m.hold_sync():
+                if x is not None:
+                    m.x = x[i]
+                m.y = y[i]
+
     if view == "time":
-        marks = [Lines(x=d["t"], y=d["time"][START], scales=sc, labels=list(LEGEND),
-                       display_legend=True, colors=["#1f77b4", "#ff7f0e", "#2ca02c"])]  # fmt: skip
+        marks = multi(d["t"], d["time"][START], labels=LEGEND)
         extra["legend_location"] = "top-right"
 
         def update(k):
-            marks[0].y = d["time"][k]
+            set_multi(marks, None, d["time"][k])
     elif view == "phase":
         marks = [Lines(x=d["level"][START, 0], y=d["level"][START, 1], scales=sc),
                  Lines(x=d["traj"][START, 0], y=d["traj"][START, 1], scales=sc,
@@ -245,22 +277,22 @@ def _bqplot(view: str, d: dict, gl: bool):
         def update(k):
             marks[0].color = d["image"][k]
     elif view == "portrait":
-        marks = [Lines(x=d["portrait"][START, :, 0], y=d["portrait"][START, :, 1], scales=sc,
-                       colors=["#1f77b4"], stroke_width=1)]  # fmt: skip
+        f = d["portrait"]
+        marks = multi(f[START, :, 0], f[START, :, 1], color="#1f77b4", stroke_width=1)
 
         def update(k):
-            with marks[0].hold_sync():
-                marks[0].x, marks[0].y = d["portrait"][k, :, 0], d["portrait"][k, :, 1]
+            set_multi(marks, f[k, :, 0], f[k, :, 1])
     else:
-        marks = [Lines(x=d["trails"][START, :, 0], y=d["trails"][START, :, 1], scales=sc,
-                       colors=["#1f77b4"]),
-                 Scatter(x=d["points"][START, :, 0], y=d["points"][START, :, 1], scales=sc,
-                         colors=["#ff7f0e"])]  # fmt: skip
+        f = d["trails"]
+        trails = multi(f[START, :, 0], f[START, :, 1], color="#1f77b4")
+        pts = Scatter(x=d["points"][START, :, 0], y=d["points"][START, :, 1], scales=sc,
+                      colors=["#ff7f0e"])  # fmt: skip
+        marks = [*trails, pts]
 
         def update(k):
-            with marks[0].hold_sync(), marks[1].hold_sync():
-                marks[0].x, marks[0].y = d["trails"][k, :, 0], d["trails"][k, :, 1]
-                marks[1].x, marks[1].y = d["points"][k, :, 0], d["points"][k, :, 1]
+            set_multi(trails, f[k, :, 0], f[k, :, 1])
+            with pts.hold_sync():
+                pts.x, pts.y = d["points"][k, :, 0], d["points"][k, :, 1]
 
     fig = bq.Figure(marks=marks, axes=axes, animation_duration=0,
                     fig_margin={"top": 10, "bottom": 40, "left": 60, "right": 10},
