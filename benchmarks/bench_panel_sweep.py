@@ -180,7 +180,12 @@ def main(argv=None) -> int:
     os.environ.setdefault("NLCTRL_PANEL_BACKEND", "ipympl")
     paths = sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))
     if args.notebooks:
-        paths = [p for p in paths if any(n in p.name for n in args.notebooks)]
+        # a name, a stem or a path: notebooks/00_start_here.ipynb, 00_start_here or 00
+        wanted = [pathlib.Path(n).stem for n in args.notebooks]
+        paths = [p for p in paths if any(n in p.stem for n in wanted)]
+        if not paths:
+            print(f"OVER: no notebook matches {args.notebooks}: nothing was measured")
+            return 1
     problems, misses = [], []
     worst = (0.0, "")  # (ratio to its target, text)
     print(f"panel sweep: python {platform.python_version()}, {args.points} positions per slider, "
